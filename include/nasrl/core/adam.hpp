@@ -1,0 +1,143 @@
+#pragma once
+// Adam with bias correction and optional decoupled weight decay, global gradient-norm clipping,
+// and learning-rate schedules. All work on any number of HasParams models at once.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+#include "nasrl/core/error.hpp"
+#include "nasrl/core/param.hpp"
+
+namespace nasrl::core {
+
+struct AdamConfig {
+  double learning_rate = 3e-4;
+  double beta1 = 0.9;
+  double beta2 = 0.999;
+  double epsilon = 1e-6;
+  double weight_decay = 0.0;  // decoupled (AdamW): value -= lr * weight_decay * value
+};
+
+inline void validate(const AdamConfig& config) {
+  require(config.learning_rate >= 0 && std::isfinite(config.learning_rate),
+          "AdamConfig: learning_rate = ", config.learning_rate, ", expected a finite value >= 0");
+  require(config.beta1 >= 0 && config.beta1 < 1, "AdamConfig: beta1 = ", config.beta1,
+          ", expected 0 <= beta1 < 1");
+  require(config.beta2 >= 0 && config.beta2 < 1, "AdamConfig: beta2 = ", config.beta2,
+          ", expected 0 <= beta2 < 1");
+  require(config.epsilon > 0, "AdamConfig: epsilon = ", config.epsilon, ", expected > 0");
+  require(config.weight_decay >= 0, "AdamConfig: weight_decay = ", config.weight_decay,
+          ", expected >= 0");
+}
+
+class Adam {
+ public:
+  explicit Adam(AdamConfig config = {}) : config_(config) { validate(config_); }
+
+  // One update of every parameter of every model from its accumulated gradient.
+  template <class... Models>
+  void step(Models&... models) {
+    ++steps_;
+    const double correction1 = 1.0 - std::pow(config_.beta1, static_cast<double>(steps_));
+    const double correction2 = 1.0 - std::pow(config_.beta2, static_cast<double>(steps_));
+    (models.visit_params([&](auto& param) { update(param, correction1, correction2); }), ...);
+  }
+
+  // Update of one parameter with this optimiser's step count; for parameters that are only
+  // sometimes part of a step (a per-architecture log-std), call after step() of the rest.
+  template <class P>
+  void step_param(P& param) {
+    const double correction1 = 1.0 - std::pow(config_.beta1, static_cast<double>(steps_));
+    const double correction2 = 1.0 - std::pow(config_.beta2, static_cast<double>(steps_));
+    update(param, correction1, correction2);
+  }
+
+  void set_learning_rate(double learning_rate) {
+    require(learning_rate >= 0 && std::isfinite(learning_rate),
+            "Adam::set_learning_rate: ", learning_rate, ", expected a finite value >= 0");
+    config_.learning_rate = learning_rate;
+  }
+  [[nodiscard]] double learning_rate() const { return config_.learning_rate; }
+  [[nodiscard]] const AdamConfig& config() const { return config_; }
+  [[nodiscard]] std::int64_t steps() const { return steps_; }
+  void set_steps(std::int64_t steps) {
+    require(steps >= 0, "Adam::set_steps: ", steps, ", expected >= 0");
+    steps_ = steps;
+  }
+
+ private:
+  template <class P>
+  void update(P& param, double correction1, double correction2) {
+    using S = typename P::scalar_type;
+    const S b1 = static_cast<S>(config_.beta1);
+    const S b2 = static_cast<S>(config_.beta2);
+    param.adam_m = b1 * param.adam_m + (S(1) - b1) * param.grad;
+    param.adam_v = b2 * param.adam_v + (S(1) - b2) * param.grad.cwiseAbs2();
+    const S step_size = static_cast<S>(config_.learning_rate / correction1);
+    const S root_correction2 = static_cast<S>(std::sqrt(correction2));
+    const S epsilon = static_cast<S>(config_.epsilon);
+    if (config_.weight_decay > 0)
+      param.value *= S(1) - static_cast<S>(config_.learning_rate * config_.weight_decay);
+    param.value.array() -= step_size * param.adam_m.array() /
+                           (param.adam_v.array().sqrt() / root_correction2 + epsilon);
+  }
+
+  AdamConfig config_;
+  std::int64_t steps_ = 0;
+};
+
+// Euclidean norm of all gradients of all models together.
+template <class... Models>
+double global_grad_norm(Models&... models) {
+  double sum = 0;
+  (models.visit_params([&](auto& param) { sum += static_cast<double>(param.grad.squaredNorm()); }),
+   ...);
+  return std::sqrt(sum);
+}
+
+// Scales all gradients so that their global norm is at most max_norm; returns the norm before
+// clipping (a non-finite norm is returned unchanged and nothing is scaled, so callers can stop).
+template <class... Models>
+double clip_grad_norm(double max_norm, Models&... models) {
+  require(max_norm > 0, "clip_grad_norm: max_norm = ", max_norm, ", expected > 0");
+  const double norm = global_grad_norm(models...);
+  if (std::isfinite(norm) && norm > max_norm) {
+    const double scale = max_norm / (norm + 1e-12);
+    (models.visit_params([&](auto& param) {
+      param.grad *=
+          static_cast<typename std::remove_reference_t<decltype(param)>::scalar_type>(scale);
+    }),
+     ...);
+  }
+  return norm;
+}
+
+enum class Schedule { constant, linear };
+
+// Learning rate as a function of training progress in [0, 1].
+struct LearningRateSchedule {
+  Schedule kind = Schedule::constant;
+  double initial = 3e-4;
+  double final = 0.0;  // linear: reached at progress 1
+
+  [[nodiscard]] double at(double progress) const {
+    require(progress >= 0 && progress <= 1 + 1e-12,
+            "LearningRateSchedule::at: progress = ", progress, ", expected a value in [0, 1]");
+    if (kind == Schedule::constant) return initial;
+    return initial + (final - initial) * std::min(progress, 1.0);
+  }
+};
+
+inline std::string to_string(Schedule schedule) {
+  return schedule == Schedule::constant ? "constant" : "linear";
+}
+
+inline Schedule schedule_from_string(const std::string& text) {
+  if (text == "constant") return Schedule::constant;
+  if (text == "linear") return Schedule::linear;
+  fail("schedule '", text, "' is unknown, expected 'constant' or 'linear'");
+}
+
+}  // namespace nasrl::core

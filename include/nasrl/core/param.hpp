@@ -1,0 +1,69 @@
+#pragma once
+// Param: a trainable tensor with its gradient and Adam moments. Components expose their
+// parameters through `template <class F> void visit_params(F&& f)`, calling f(param) for each;
+// optimisers, gradient clipping and checkpoints are written once against that visitor.
+
+#include <concepts>
+#include <utility>
+
+#include "nasrl/core/error.hpp"
+#include "nasrl/core/types.hpp"
+
+namespace nasrl::core {
+
+template <class Scalar, int Rows = Dynamic, int Cols = Dynamic>
+struct Param {
+  using scalar_type = Scalar;
+  using MatrixType = Matrix<Scalar, Rows, Cols>;
+
+  MatrixType value;
+  MatrixType grad;
+  MatrixType adam_m;
+  MatrixType adam_v;
+
+  Param() {
+    if constexpr (Rows != Dynamic && Cols != Dynamic) resize(Rows, Cols);
+  }
+  Param(Index rows, Index cols) { resize(rows, cols); }
+
+  void resize(Index rows, Index cols) {
+    require(rows >= 0 && cols >= 0, "Param::resize: shape ", rows, "x", cols,
+            " is negative, expected non-negative sizes");
+    require((Rows == Dynamic || rows == Rows) && (Cols == Dynamic || cols == Cols),
+            "Param::resize: shape ", rows, "x", cols, " does not match the compile-time shape ",
+            Rows, "x", Cols);
+    value.setZero(rows, cols);
+    grad.setZero(rows, cols);
+    adam_m.setZero(rows, cols);
+    adam_v.setZero(rows, cols);
+  }
+
+  void zero_grad() { grad.setZero(); }
+  void reset_moments() {
+    adam_m.setZero();
+    adam_v.setZero();
+  }
+  [[nodiscard]] Index rows() const { return value.rows(); }
+  [[nodiscard]] Index cols() const { return value.cols(); }
+  [[nodiscard]] Index size() const { return value.size(); }
+};
+
+// Anything that lists its parameters through visit_params.
+template <class Model>
+concept HasParams = requires(Model& model) {
+  model.visit_params([](auto&) {});
+};
+
+template <class... Models>
+void zero_grad(Models&... models) {
+  (models.visit_params([](auto& param) { param.zero_grad(); }), ...);
+}
+
+template <class... Models>
+Index num_params(Models&... models) {
+  Index count = 0;
+  (models.visit_params([&](auto& param) { count += param.size(); }), ...);
+  return count;
+}
+
+}  // namespace nasrl::core

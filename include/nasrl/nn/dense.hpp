@@ -1,0 +1,103 @@
+#pragma once
+// Dense: Y = act(W X + b). In/Out are compile-time sizes or Dynamic (sizes given at
+// construction). The activation is fused so that one pass over the output serves both.
+
+#include "nasrl/core/init.hpp"
+#include "nasrl/core/rng.hpp"
+#include "nasrl/nn/activation.hpp"
+#include "nasrl/nn/layer.hpp"
+
+namespace nasrl::nn {
+
+template <class Scalar, int In = Dynamic, int Out = Dynamic, class Act = Identity>
+class Dense {
+ public:
+  using scalar_type = Scalar;
+  using activation = Act;
+  static constexpr int in_dim = In;
+  static constexpr int out_dim = Out;
+  using InputBatch = Batch<Scalar, In>;
+  using OutputBatch = Batch<Scalar, Out>;
+
+  Dense() requires(In != Dynamic && Out != Dynamic) = default;
+
+  Dense(Index inputs, Index outputs) {
+    core::require(inputs > 0 && outputs > 0, "Dense: shape ", inputs, " -> ", outputs,
+                  ", expected positive sizes");
+    core::require((In == Dynamic || inputs == In) && (Out == Dynamic || outputs == Out),
+                  "Dense: shape ", inputs, " -> ", outputs, " does not match the compile-time ", In,
+                  " -> ", Out);
+    weight.resize(outputs, inputs);
+    bias.resize(outputs, 1);
+  }
+
+  [[nodiscard]] Index input_size() const { return weight.cols(); }
+  [[nodiscard]] Index output_size() const { return weight.rows(); }
+
+  // Orthogonal weights with gain, zero bias (the PPO convention).
+  void init_orthogonal(core::Rng& rng, double gain) {
+    core::init_orthogonal(weight.value, rng, gain);
+    bias.value.setZero();
+  }
+  // PyTorch's default for Linear: both drawn from U(-1/sqrt(fan_in), 1/sqrt(fan_in)).
+  void init_fan_in_uniform(core::Rng& rng) {
+    core::init_fan_in_uniform(weight.value, rng, input_size());
+    core::init_fan_in_uniform(bias.value, rng, input_size());
+  }
+
+  template <class Derived>
+  const OutputBatch& forward(const Eigen::MatrixBase<Derived>& x) {
+    require_rows(x, input_size(), "Dense::forward");
+    input_ = x;
+    output_.resize(output_size(), x.cols());
+    output_.noalias() = weight.value * input_;
+    output_.colwise() += bias.value.col(0);
+    if constexpr (!std::is_same_v<Act, Identity>) output_.array() = Act::apply(output_.array());
+    return output_;
+  }
+
+  // Requires a preceding forward() with the same batch.
+  template <class Derived>
+  const InputBatch& backward(const Eigen::MatrixBase<Derived>& dy) {
+    core::require(dy.rows() == output_size() && dy.cols() == output_.cols(),
+                  "Dense::backward: gradient is ", dy.rows(), "x", dy.cols(), ", expected ",
+                  output_size(), "x", output_.cols(), " (the shape of the last forward output)");
+    const OutputBatch* dz = nullptr;
+    if constexpr (std::is_same_v<Act, Identity>) {
+      if constexpr (std::is_same_v<Derived, OutputBatch>) {
+        dz = &dy.derived();
+      } else {
+        pre_activation_grad_ = dy;
+        dz = &pre_activation_grad_;
+      }
+    } else {
+      pre_activation_grad_.resize(output_size(), output_.cols());
+      pre_activation_grad_.array() = dy.array() * Act::derivative_from_output(output_.array());
+      dz = &pre_activation_grad_;
+    }
+    weight.grad.noalias() += *dz * input_.transpose();
+    bias.grad.col(0) += dz->rowwise().sum();
+    input_grad_.resize(input_size(), output_.cols());
+    input_grad_.noalias() = weight.value.transpose() * *dz;
+    return input_grad_;
+  }
+
+  template <class F>
+  void visit_params(F&& f) {
+    f(weight);
+    f(bias);
+  }
+
+  [[nodiscard]] const OutputBatch& output() const { return output_; }
+
+  core::Param<Scalar, Out, In> weight;
+  core::Param<Scalar, Out, 1> bias;
+
+ private:
+  InputBatch input_;
+  OutputBatch output_;
+  OutputBatch pre_activation_grad_;
+  InputBatch input_grad_;
+};
+
+}  // namespace nasrl::nn

@@ -1,0 +1,90 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <nasrl/core/adam.hpp>
+
+using nasrl::core::Adam;
+using nasrl::core::AdamConfig;
+using nasrl::core::Param;
+
+namespace {
+struct TwoParams {
+  Param<double, 2, 1> a;
+  Param<double> b{1, 1};
+  template <class F>
+  void visit_params(F&& f) {
+    f(a);
+    f(b);
+  }
+};
+struct OneParam {
+  Param<double, 1, 1> p;
+  template <class F>
+  void visit_params(F&& f) {
+    f(p);
+  }
+};
+}  // namespace
+
+TEST_CASE("Adam matches a hand-computed two-step update", "[adam]") {
+  OneParam model;
+  auto& p = model.p;
+  p.value(0, 0) = 1.0;
+  Adam adam{AdamConfig{.learning_rate = 0.1, .beta1 = 0.9, .beta2 = 0.999, .epsilon = 1e-6}};
+  // step 1, g = 0.5: m = 0.05, v = 0.00025, mhat = 0.5, vhat = 0.25 -> delta = 0.1*0.5/(0.5+1e-6)
+  p.grad(0, 0) = 0.5;
+  adam.step(model);
+  const double after1 = 1.0 - 0.1 * 0.5 / (0.5 + 1e-6);
+  REQUIRE(p.value(0, 0) == Approx(after1).epsilon(1e-12));
+  // step 2, g = -1: m = 0.045 - 0.1 = -0.055, v = 0.00024975 + 0.001 = 0.00124975
+  p.grad(0, 0) = -1.0;
+  adam.step(model);
+  const double m = 0.9 * 0.05 + 0.1 * -1.0;
+  const double v = 0.999 * 0.00025 + 0.001 * 1.0;
+  const double mhat = m / (1 - 0.81);
+  const double vhat = v / (1 - 0.999 * 0.999);
+  REQUIRE(p.value(0, 0) == Approx(after1 - 0.1 * mhat / (std::sqrt(vhat) + 1e-6)).epsilon(1e-12));
+  REQUIRE(adam.steps() == 2);
+}
+
+TEST_CASE("decoupled weight decay shrinks parameters with zero gradient", "[adam]") {
+  TwoParams model;
+  model.a.value << 2.0, -2.0;
+  Adam adam{AdamConfig{.learning_rate = 0.1, .weight_decay = 0.5}};
+  adam.step(model);
+  REQUIRE(model.a.value(0) == Approx(2.0 * (1 - 0.05)));
+  REQUIRE(model.a.value(1) == Approx(-2.0 * (1 - 0.05)));
+}
+
+TEST_CASE("global gradient clipping scales all gradients to the max norm", "[adam]") {
+  TwoParams model;
+  model.a.grad << 3.0, 0.0;
+  model.b.grad(0, 0) = 4.0;
+  REQUIRE(nasrl::core::global_grad_norm(model) == Approx(5.0));
+  const double before = nasrl::core::clip_grad_norm(1.0, model);
+  REQUIRE(before == Approx(5.0));
+  REQUIRE(nasrl::core::global_grad_norm(model) == Approx(1.0).epsilon(1e-9));
+  REQUIRE(model.a.grad(0) == Approx(0.6).epsilon(1e-9));
+  REQUIRE(nasrl::core::clip_grad_norm(10.0, model) == Approx(1.0).epsilon(1e-9));
+  REQUIRE(model.a.grad(0) == Approx(0.6).epsilon(1e-9));
+}
+
+TEST_CASE("invalid optimiser settings name the value", "[adam]") {
+  REQUIRE_THROWS_WITH(Adam(AdamConfig{.beta1 = 1.0}), Catch::Contains("beta1 = 1"));
+  REQUIRE_THROWS_WITH(Adam(AdamConfig{.epsilon = 0.0}), Catch::Contains("epsilon = 0"));
+  Adam adam;
+  REQUIRE_THROWS_WITH(adam.set_learning_rate(NAN), Catch::Contains("nan"));
+}
+
+TEST_CASE("learning-rate schedules", "[adam]") {
+  using nasrl::core::LearningRateSchedule;
+  using nasrl::core::Schedule;
+  const LearningRateSchedule constant{Schedule::constant, 1e-3, 0.0};
+  const LearningRateSchedule linear{Schedule::linear, 1e-3, 0.0};
+  REQUIRE(constant.at(0.7) == 1e-3);
+  REQUIRE(linear.at(0.0) == Approx(1e-3));
+  REQUIRE(linear.at(0.25) == Approx(0.75e-3));
+  REQUIRE(linear.at(1.0) == Approx(0.0).margin(1e-15));
+  REQUIRE_THROWS_WITH(linear.at(1.5), Catch::Contains("progress = 1.5"));
+  REQUIRE(nasrl::core::schedule_from_string("linear") == Schedule::linear);
+  REQUIRE_THROWS_WITH(nasrl::core::schedule_from_string("cosine"), Catch::Contains("'cosine'"));
+}

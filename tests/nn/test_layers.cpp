@@ -1,0 +1,125 @@
+#include <catch2/catch.hpp>
+#include <nasrl/nn/activation_layer.hpp>
+#include <nasrl/nn/dense.hpp>
+#include <nasrl/nn/dynamic_mlp.hpp>
+#include <nasrl/nn/gradient_check.hpp>
+#include <nasrl/nn/mlp.hpp>
+#include <nasrl/nn/sequential.hpp>
+
+using namespace nasrl;
+using nasrl::core::Rng;
+
+namespace {
+// Loss = sum(c .* f(x)) with fixed random c, so every output entry gets a distinct gradient.
+template <class Model>
+void check_model(Model& model, Index in, Index out, Index batch, std::uint64_t seed,
+                 double input_scale = 1.0) {
+  Rng rng{seed};
+  Matrix<double> x(in, batch), c(out, batch);
+  for (Index k = 0; k < x.size(); ++k) x.data()[k] = input_scale * rng.normal();
+  for (Index k = 0; k < c.size(); ++k) c.data()[k] = rng.normal();
+  auto loss = [&] { return (model.forward(x).array() * c.array()).sum(); };
+  auto backward = [&] { model.backward(c); };
+  const auto params = nn::check_param_gradients(model, loss, backward);
+  INFO(params.worst);
+  REQUIRE(params.entries == core::num_params(model));
+  REQUIRE(params.passed(1e-6));
+
+  core::zero_grad(model);
+  model.forward(x);
+  const Matrix<double> dx = model.backward(c);
+  const auto inputs = nn::check_input_gradient(x, dx, [&](const Matrix<double>& probe) {
+    return (model.forward(probe).array() * c.array()).sum();
+  });
+  INFO(inputs.worst);
+  REQUIRE(inputs.passed(1e-6));
+}
+}  // namespace
+
+TEMPLATE_TEST_CASE("Dense gradients match finite differences for every activation", "[nn][grad]",
+                   nn::Identity, nn::Relu, nn::Tanh, nn::Elu, nn::Sigmoid) {
+  Rng rng{10};
+  SECTION("compile-time shape") {
+    nn::Dense<double, 5, 3, TestType> layer;
+    layer.init_orthogonal(rng, 1.0);
+    layer.bias.value.setRandom();
+    check_model(layer, 5, 3, 7, 1);
+  }
+  SECTION("run-time shape") {
+    nn::Dense<double, Dynamic, Dynamic, TestType> layer(6, 4);
+    layer.init_fan_in_uniform(rng);
+    check_model(layer, 6, 4, 3, 2);
+  }
+}
+
+TEMPLATE_TEST_CASE("Activation layers pass the gradient check", "[nn][grad]", nn::Relu, nn::Tanh,
+                   nn::Elu, nn::Sigmoid) {
+  nn::Activation<double, 4, TestType> layer;
+  check_model(layer, 4, 4, 5, 3);
+}
+
+TEST_CASE("a 3-layer Mlp passes the gradient check", "[nn][grad]") {
+  Rng rng{4};
+  nn::Mlp<double, nn::Tanh, 6, 16, 8, 3> mlp;
+  mlp.init_orthogonal(rng, std::sqrt(2.0), 0.5);
+  check_model(mlp, 6, 3, 9, 4);
+}
+
+TEST_CASE("DynamicMlp passes the gradient check, with and without hidden layers", "[nn][grad]") {
+  Rng rng{5};
+  nn::DynamicMlp<double, nn::Relu> deep(7, {12, 5, 9}, 2);
+  deep.init_orthogonal(rng, std::sqrt(2.0), 1.0);
+  check_model(deep, 7, 2, 6, 5);
+  nn::DynamicMlp<double, nn::Relu> linear(7, {}, 2);
+  linear.init_fan_in_uniform(rng);
+  check_model(linear, 7, 2, 6, 6);
+  REQUIRE(deep.num_layers() == 4);
+  REQUIRE(deep.hidden_widths() == std::vector<Index>{12, 5, 9});
+}
+
+TEST_CASE("Sequential composes layers and passes the gradient check", "[nn][grad]") {
+  Rng rng{6};
+  nn::Sequential<nn::Dense<double, 4, 8>, nn::Activation<double, 8, nn::Elu>,
+                 nn::Dense<double, 8, 2, nn::Tanh>>
+      net;
+  net.layer<0>().init_orthogonal(rng, 1.0);
+  net.layer<2>().init_orthogonal(rng, 1.0);
+  check_model(net, 4, 2, 5, 7);
+}
+
+TEST_CASE("Sequential checks run-time sizes of adjacent layers", "[nn]") {
+  using D = nn::Dense<double>;
+  REQUIRE_THROWS_WITH((nn::Sequential<D, D>(D(3, 4), D(5, 2))),
+                      Catch::Contains("layer 0 outputs 4 but layer 1 expects 5"));
+}
+
+TEST_CASE("shape mismatches at run time throw nasrl::Error naming the sizes", "[nn]") {
+  nn::DynamicMlp<float> mlp(18, {64}, 4);
+  const Matrix<float> bad = Matrix<float>::Zero(17, 3);
+  REQUIRE_THROWS_WITH(mlp.forward(bad), Catch::Contains("input has 17 rows, expected 18"));
+  nn::Dense<float, 3, 2> fixed;
+  REQUIRE_THROWS_AS(fixed.forward(Matrix<float>::Zero(4, 1)), nasrl::Error);
+  fixed.forward(Matrix<float>::Zero(3, 5));
+  REQUIRE_THROWS_WITH(fixed.backward(Matrix<float>::Zero(2, 4)),
+                      Catch::Contains("gradient is 2x4, expected 2x5"));
+  REQUIRE_THROWS_WITH(nn::DynamicMlp<float>(18, {64, 0}, 4),
+                      Catch::Contains("hidden width #1 is 0"));
+}
+
+TEST_CASE("same seed gives bitwise identical forward and backward", "[nn]") {
+  auto run = [](std::uint64_t seed) {
+    Rng rng{seed};
+    nn::Mlp<float, nn::Tanh, 18, 64, 64, 4> mlp;
+    mlp.init_orthogonal(rng, std::sqrt(2.0), 0.01);
+    Batch<float, 18> x(18, 32);
+    for (Index k = 0; k < x.size(); ++k) x.data()[k] = static_cast<float>(rng.normal());
+    Matrix<float> y = mlp.forward(x);
+    mlp.backward(Matrix<float>::Ones(4, 32));
+    Matrix<float> g = mlp.layer<0>().weight.grad;
+    return std::pair{y, g};
+  };
+  const auto a = run(42), b = run(42), c = run(43);
+  REQUIRE(a.first == b.first);
+  REQUIRE(a.second == b.second);
+  REQUIRE(a.first != c.first);
+}
