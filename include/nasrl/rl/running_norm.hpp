@@ -1,0 +1,148 @@
+#pragma once
+// Running normalisers: RunningNorm keeps the mean and variance of observations (Chan et al.'s
+// parallel merge, so batches and MPI ranks combine exactly); ReturnNorm scales rewards by the
+// standard deviation of the discounted return, as in the "37 implementation details" of PPO.
+
+#include <algorithm>
+#include <cmath>
+
+#include "nasrl/core/checkpoint.hpp"
+#include "nasrl/core/error.hpp"
+#include "nasrl/core/types.hpp"
+
+namespace nasrl::rl {
+
+template <int Dim = Dynamic>
+class RunningNorm {
+ public:
+  RunningNorm() requires(Dim != Dynamic) : RunningNorm(Dim) {}
+  explicit RunningNorm(Index size, double clip = 10.0, double epsilon = 1e-8)
+      : clip_(clip), epsilon_(epsilon) {
+    core::require(size > 0, "RunningNorm: size ", size, ", expected > 0");
+    core::require(clip > 0, "RunningNorm: clip ", clip, ", expected > 0");
+    mean_.setZero(size);
+    m2_.setZero(size);
+  }
+
+  [[nodiscard]] Index size() const { return mean_.size(); }
+  [[nodiscard]] double count() const { return count_; }
+  [[nodiscard]] double clip() const { return clip_; }
+  [[nodiscard]] const Vector<double, Dim>& mean() const { return mean_; }
+  [[nodiscard]] Vector<double, Dim> variance() const {
+    return count_ > 0 ? Vector<double, Dim>(m2_ / count_) : Vector<double, Dim>::Ones(size());
+  }
+
+  // Adds the columns of `batch` (size x B) to the statistics.
+  template <class Derived>
+  void update(const Eigen::MatrixBase<Derived>& batch) {
+    core::require(batch.rows() == size(), "RunningNorm::update: batch has ", batch.rows(),
+                  " rows, expected ", size());
+    if (batch.cols() == 0) return;
+    const auto n = static_cast<double>(batch.cols());
+    const Vector<double, Dim> batch_mean = batch.template cast<double>().rowwise().mean();
+    const Vector<double, Dim> batch_m2 =
+        (batch.template cast<double>().colwise() - batch_mean).rowwise().squaredNorm();
+    merge(batch_mean, batch_m2, n);
+  }
+
+  // Combines statistics gathered elsewhere (another batch, another rank).
+  void merge(const Vector<double, Dim>& other_mean, const Vector<double, Dim>& other_m2,
+             double other_count) {
+    core::require(other_mean.size() == size() && other_m2.size() == size(),
+                  "RunningNorm::merge: statistics of size ", other_mean.size(), ", expected ",
+                  size());
+    if (other_count <= 0) return;
+    const double total = count_ + other_count;
+    const Vector<double, Dim> delta = other_mean - mean_;
+    mean_ += delta * (other_count / total);
+    m2_ += other_m2 + delta.cwiseAbs2() * (count_ * other_count / total);
+    count_ = total;
+  }
+  void merge(const RunningNorm& other) { merge(other.mean_, other.m2_, other.count_); }
+
+  // (x - mean) / sqrt(var + eps), clipped to [-clip, clip]; `out` may alias `batch`.
+  template <class Derived, class OutDerived>
+  void normalize(const Eigen::MatrixBase<Derived>& batch,
+                 Eigen::MatrixBase<OutDerived>& out) const {
+    core::require(batch.rows() == size(), "RunningNorm::normalize: batch has ", batch.rows(),
+                  " rows, expected ", size());
+    using S = typename OutDerived::Scalar;
+    const Vector<double, Dim> inv_std = (variance().array() + epsilon_).rsqrt().matrix();
+    for (Index j = 0; j < batch.cols(); ++j)
+      for (Index i = 0; i < batch.rows(); ++i) {
+        const double z = (static_cast<double>(batch(i, j)) - mean_[i]) * inv_std[i];
+        out(i, j) = static_cast<S>(std::clamp(z, -clip_, clip_));
+      }
+  }
+
+  [[nodiscard]] const Vector<double, Dim>& m2() const { return m2_; }
+
+  void save(core::CheckpointWriter& writer, const std::string& prefix) const {
+    writer.add_matrix(prefix + "/mean", mean_);
+    writer.add_matrix(prefix + "/m2", m2_);
+    writer.add_matrix(prefix + "/count", Matrix<double, 1, 1>::Constant(count_));
+  }
+  void load(const core::CheckpointReader& reader, const std::string& prefix) {
+    Matrix<double, 1, 1> count;
+    reader.read_matrix(prefix + "/mean", mean_);
+    reader.read_matrix(prefix + "/m2", m2_);
+    reader.read_matrix(prefix + "/count", count);
+    count_ = count(0, 0);
+  }
+
+ private:
+  Vector<double, Dim> mean_;
+  Vector<double, Dim> m2_;
+  double count_ = 0.0;
+  double clip_;
+  double epsilon_;
+};
+
+// Scales rewards by 1 / std of the running discounted return of each environment.
+class ReturnNorm {
+ public:
+  ReturnNorm(Index num_envs, double gamma, double clip = 10.0)
+      : gamma_(gamma), clip_(clip), statistics_(1, 1e9) {
+    core::require(num_envs > 0, "ReturnNorm: num_envs ", num_envs, ", expected > 0");
+    core::require(gamma > 0 && gamma <= 1, "ReturnNorm: gamma ", gamma, ", expected (0, 1]");
+    discounted_.setZero(num_envs);
+  }
+
+  // Updates the statistics with this step's rewards and returns the scaled rewards; envs whose
+  // episode ended restart their discounted return.
+  template <class EndedFn>
+  void scale(Eigen::Ref<Eigen::VectorXd> rewards, EndedFn&& ended, bool update_statistics) {
+    core::require(rewards.size() == discounted_.size(), "ReturnNorm::scale: ", rewards.size(),
+                  " rewards, expected ", discounted_.size());
+    discounted_ = discounted_ * gamma_ + rewards;
+    if (update_statistics) statistics_.update(discounted_.transpose());
+    const double scale = 1.0 / std::sqrt(statistics_.variance()[0] + 1e-8);
+    for (Index i = 0; i < rewards.size(); ++i) {
+      rewards[i] = std::clamp(rewards[i] * scale, -clip_, clip_);
+      if (ended(i)) discounted_[i] = 0.0;
+    }
+  }
+
+  [[nodiscard]] double scale_factor() const {
+    return 1.0 / std::sqrt(statistics_.variance()[0] + 1e-8);
+  }
+  [[nodiscard]] const RunningNorm<1>& statistics() const { return statistics_; }
+  RunningNorm<1>& statistics() { return statistics_; }
+
+  void save(core::CheckpointWriter& writer, const std::string& prefix) const {
+    statistics_.save(writer, prefix + "/stats");
+    writer.add_matrix(prefix + "/discounted", discounted_);
+  }
+  void load(const core::CheckpointReader& reader, const std::string& prefix) {
+    statistics_.load(reader, prefix + "/stats");
+    reader.read_matrix(prefix + "/discounted", discounted_);
+  }
+
+ private:
+  double gamma_;
+  double clip_;
+  RunningNorm<1> statistics_;
+  Eigen::VectorXd discounted_;
+};
+
+}  // namespace nasrl::rl
