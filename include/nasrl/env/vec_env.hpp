@@ -1,0 +1,263 @@
+#pragma once
+// VecEnv<E>: N copies of an environment stepped in lockstep by a fixed pool of threads, with
+// batched obs_dim x N observations, auto-reset and per-episode bookkeeping.
+//
+// Determinism: env i draws the seed of each new episode from its own stream
+// core::Rng(seed).split(i), and every env is stepped by exactly one thread per step, so results
+// are bitwise identical for any thread count. Thread t steps the contiguous block of envs
+// [t*n/T, (t+1)*n/T); the calling thread steps block 0 itself and T-1 workers, created once in
+// the constructor, step the others. Workers spin briefly and then sleep on an atomic wait, so
+// an idle pool costs no CPU.
+//
+// Flags are std::vector<char> (1 = true) rather than std::vector<bool> so that threads may write
+// neighbouring entries concurrently.
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <concepts>
+#include <cstdint>
+#include <exception>
+#include <memory>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "nasrl/core/error.hpp"
+#include "nasrl/core/rng.hpp"
+#include "nasrl/core/types.hpp"
+#include "nasrl/env/env.hpp"
+
+namespace nasrl::env {
+
+template <class Info>
+struct EpisodeRecord {
+  Index env_index = 0;
+  double episode_return = 0.0;  // undiscounted sum of rewards
+  int length = 0;               // steps
+  Info final_info{};            // info of the episode's last step
+};
+
+template <Env E>
+requires std::constructible_from<E, const typename E::Config&>
+class VecEnv {
+ public:
+  static constexpr int obs_dim = E::obs_dim;
+  static constexpr int act_dim = E::act_dim;
+  using Info = typename E::Info;
+  using Config = typename E::Config;
+  using Observations = Matrix<double, obs_dim, Dynamic>;
+  using Actions = Matrix<double, act_dim, Dynamic>;
+
+  VecEnv(Index n, std::uint64_t seed, int threads, Config config = {})
+      : observations_(obs_dim, n),
+        final_observations_(obs_dim, n),
+        actions_(act_dim, n),
+        rewards_(Eigen::VectorXd::Zero(n)),
+        terminated_(static_cast<std::size_t>(n), 0),
+        truncated_(static_cast<std::size_t>(n), 0),
+        infos_(static_cast<std::size_t>(n)),
+        episode_return_(static_cast<std::size_t>(n), 0.0),
+        episode_length_(static_cast<std::size_t>(n), 0) {
+    core::require(n >= 1, "VecEnv: n = ", n, " environments, expected n >= 1");
+    core::require(threads >= 1, "VecEnv: threads = ", threads, ", expected threads >= 1");
+    const core::Rng root(seed);
+    envs_.reserve(static_cast<std::size_t>(n));
+    episode_seeds_.reserve(static_cast<std::size_t>(n));
+    for (Index i = 0; i < n; ++i) {
+      envs_.push_back(std::make_unique<E>(config));
+      episode_seeds_.push_back(root.split(static_cast<std::uint64_t>(i)));
+    }
+    finished_.reserve(static_cast<std::size_t>(n));
+    observations_.setZero();
+    final_observations_.setZero();
+    actions_.setZero();
+    blocks_ = static_cast<int>(std::min<Index>(threads, n));
+    errors_.resize(static_cast<std::size_t>(blocks_));
+    workers_.reserve(static_cast<std::size_t>(blocks_ - 1));
+    for (int block = 1; block < blocks_; ++block)
+      workers_.emplace_back([this, block] { worker_loop(block); });
+  }
+
+  VecEnv(const VecEnv&) = delete;
+  VecEnv& operator=(const VecEnv&) = delete;
+
+  ~VecEnv() {
+    stopping_.store(true, std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_release);
+    generation_.notify_all();
+    for (auto& worker : workers_) worker.join();
+  }
+
+  [[nodiscard]] Index size() const { return static_cast<Index>(envs_.size()); }
+  [[nodiscard]] int threads() const { return blocks_; }
+
+  // Starts a new episode in every environment; returns the first observations (obs_dim x n).
+  const Observations& reset() {
+    run(Job::reset);
+    std::fill(episode_return_.begin(), episode_return_.end(), 0.0);
+    std::fill(episode_length_.begin(), episode_length_.end(), 0);
+    std::fill(terminated_.begin(), terminated_.end(), 0);
+    std::fill(truncated_.begin(), truncated_.end(), 0);
+    finished_.clear();
+    return observations_;
+  }
+
+  // Steps every environment with column i of `actions` (act_dim x n, any scalar type).
+  // Environments whose episode ends are reset at once: observations() then holds the first
+  // observation of the new episode and final_observations() the last one of the finished one.
+  // NaN/Inf actions are rejected before any environment moves.
+  template <class Derived>
+  void step(const Eigen::MatrixBase<Derived>& actions) {
+    core::require(actions.rows() == act_dim && actions.cols() == size(),
+                  "VecEnv::step: actions are ", actions.rows(), " x ", actions.cols(),
+                  ", expected ", act_dim, " x ", size());
+    for (Index i = 0; i < size(); ++i)
+      for (Index k = 0; k < act_dim; ++k) {
+        const auto value = static_cast<double>(actions(k, i));
+        core::require(std::isfinite(value), "VecEnv::step: env ", i, " action[", k, "] = ", value,
+                      ", expected a finite value");
+        actions_(k, i) = value;
+      }
+    run(Job::step);
+    for (Index i = 0; i < size(); ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      if (!terminated_[u] && !truncated_[u]) continue;
+      finished_.push_back({i, episode_return_[u], episode_length_[u], infos_[u]});
+      episode_return_[u] = 0.0;
+      episode_length_[u] = 0;
+    }
+  }
+
+  [[nodiscard]] const Observations& observations() const { return observations_; }
+  // Column i is meaningful only where env i ended in the last step (terminated or truncated).
+  [[nodiscard]] const Observations& final_observations() const { return final_observations_; }
+  [[nodiscard]] const Eigen::VectorXd& rewards() const { return rewards_; }
+  [[nodiscard]] const std::vector<char>& terminated() const { return terminated_; }
+  [[nodiscard]] const std::vector<char>& truncated() const { return truncated_; }
+  [[nodiscard]] const std::vector<Info>& infos() const { return infos_; }
+
+  // Episodes that ended since the previous call, in order of (step, env index).
+  std::vector<EpisodeRecord<Info>> take_finished_episodes() {
+    std::vector<EpisodeRecord<Info>> taken = std::move(finished_);
+    finished_ = {};
+    finished_.reserve(static_cast<std::size_t>(size()));
+    return taken;
+  }
+
+  E& env(Index i) {
+    core::require(i >= 0 && i < size(), "VecEnv::env: index ", i, ", expected 0 <= i < ", size());
+    return *envs_[static_cast<std::size_t>(i)];
+  }
+
+ private:
+  enum class Job { reset, step };
+
+  void run(Job job) {
+    job_ = job;
+    if (blocks_ > 1) {
+      pending_.store(blocks_ - 1, std::memory_order_relaxed);
+      generation_.fetch_add(1, std::memory_order_release);
+      generation_.notify_all();
+    }
+    run_block(0);
+    if (blocks_ > 1) wait_for_workers();
+    for (auto& error : errors_)
+      if (error) std::rethrow_exception(std::exchange(error, nullptr));
+  }
+
+  void run_block(int block) {
+    const Index n = size();
+    const Index begin = block * n / blocks_;
+    const Index end = (block + 1) * n / blocks_;
+    try {
+      for (Index i = begin; i < end; ++i) {
+        if (job_ == Job::reset)
+          observations_.col(i) = start_episode(i);
+        else
+          step_one(i);
+      }
+    } catch (...) {
+      errors_[static_cast<std::size_t>(block)] = std::current_exception();
+    }
+  }
+
+  typename E::Observation start_episode(Index i) {
+    const auto u = static_cast<std::size_t>(i);
+    return envs_[u]->reset(episode_seeds_[u].next_u64());
+  }
+
+  void step_one(Index i) {
+    const auto u = static_cast<std::size_t>(i);
+    const typename E::Action action = actions_.col(i);
+    auto result = envs_[u]->step(action);
+    rewards_[i] = result.reward;
+    terminated_[u] = result.terminated ? 1 : 0;
+    truncated_[u] = result.truncated ? 1 : 0;
+    infos_[u] = result.info;
+    episode_return_[u] += result.reward;
+    ++episode_length_[u];
+    if (result.terminated || result.truncated) {
+      final_observations_.col(i) = result.observation;
+      observations_.col(i) = start_episode(i);
+    } else {
+      observations_.col(i) = result.observation;
+    }
+  }
+
+  void worker_loop(int block) {
+    std::uint32_t seen = 0;
+    for (;;) {
+      std::uint32_t current = generation_.load(std::memory_order_acquire);
+      for (int spin = 0; current == seen && spin < spin_iterations; ++spin)
+        current = generation_.load(std::memory_order_acquire);
+      while (current == seen) {
+        generation_.wait(seen, std::memory_order_acquire);
+        current = generation_.load(std::memory_order_acquire);
+      }
+      seen = current;
+      if (stopping_.load(std::memory_order_relaxed)) return;
+      run_block(block);
+      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) pending_.notify_one();
+    }
+  }
+
+  void wait_for_workers() {
+    int left = pending_.load(std::memory_order_acquire);
+    for (int spin = 0; left != 0 && spin < spin_iterations; ++spin)
+      left = pending_.load(std::memory_order_acquire);
+    while (left != 0) {
+      pending_.wait(left, std::memory_order_acquire);
+      left = pending_.load(std::memory_order_acquire);
+    }
+  }
+
+  // Long enough to bridge the gap between two steps of a training loop, short enough that a
+  // pool left idle goes to sleep within microseconds.
+  static constexpr int spin_iterations = 20000;
+
+  std::vector<std::unique_ptr<E>> envs_;  // Bullet-backed envs are neither copyable nor movable
+  std::vector<core::Rng> episode_seeds_;
+  Observations observations_;
+  Observations final_observations_;
+  Actions actions_;
+  Eigen::VectorXd rewards_;
+  std::vector<char> terminated_;
+  std::vector<char> truncated_;
+  std::vector<Info> infos_;
+  std::vector<double> episode_return_;
+  std::vector<int> episode_length_;
+  std::vector<EpisodeRecord<Info>> finished_;
+
+  int blocks_ = 1;
+  Job job_ = Job::reset;
+  std::vector<std::exception_ptr> errors_;
+  std::atomic<std::uint32_t> generation_{0};
+  std::atomic<int> pending_{0};
+  std::atomic<bool> stopping_{false};
+  std::vector<std::thread> workers_;  // last member: started after, and joined before, the rest
+};
+
+}  // namespace nasrl::env

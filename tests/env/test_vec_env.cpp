@@ -1,0 +1,151 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <nasrl/core/rng.hpp>
+#include <nasrl/env/pendulum.hpp>
+#include <nasrl/env/vec_env.hpp>
+#include <vector>
+
+using namespace nasrl;
+using env::Pendulum;
+using env::VecEnv;
+
+namespace {
+
+struct Rollout {
+  std::vector<Matrix<double, 3, Dynamic>> observations, final_observations;
+  std::vector<Eigen::VectorXd> rewards;
+  std::vector<std::vector<char>> terminated, truncated;
+  std::vector<env::EpisodeRecord<Pendulum::Info>> episodes;
+};
+
+Rollout rollout(Index n, int threads, int steps) {
+  VecEnv<Pendulum> envs(n, 2024, threads);
+  core::Rng policy(7);
+  Rollout r;
+  r.observations.push_back(envs.reset());
+  Matrix<float, 1, Dynamic> actions(1, n);
+  for (int t = 0; t < steps; ++t) {
+    for (Index i = 0; i < n; ++i) actions(0, i) = static_cast<float>(policy.uniform(-1.5, 1.5));
+    envs.step(actions);
+    r.observations.push_back(envs.observations());
+    r.final_observations.push_back(envs.final_observations());
+    r.rewards.push_back(envs.rewards());
+    r.terminated.push_back(envs.terminated());
+    r.truncated.push_back(envs.truncated());
+  }
+  r.episodes = envs.take_finished_episodes();
+  return r;
+}
+
+// Throws from step when it receives the action 0.75, to test propagation out of worker threads.
+class ThrowingEnv {
+ public:
+  static constexpr int obs_dim = 1;
+  static constexpr int act_dim = 1;
+  using Observation = Vector<double, 1>;
+  using Action = Vector<double, 1>;
+  struct Info {};
+  struct Config {};
+  explicit ThrowingEnv(const Config&) {}
+  Observation reset(std::uint64_t) { return Observation::Zero(); }
+  env::Step<1, Info> step(const Action& action) {
+    core::require(action[0] != 0.75, "ThrowingEnv: refused action 0.75");
+    return {};
+  }
+  [[nodiscard]] int max_episode_steps() const { return 10; }
+};
+
+}  // namespace
+
+TEST_CASE("VecEnv gives identical rollouts for 1, 2 and 3 threads", "[env][vec_env]") {
+  const Index n = 7;      // uneven blocks
+  const int steps = 450;  // crosses two auto-resets
+  const Rollout one = rollout(n, 1, steps);
+  for (int threads : {2, 3}) {
+    const Rollout many = rollout(n, threads, steps);
+    REQUIRE(many.observations == one.observations);
+    REQUIRE(many.rewards == one.rewards);
+    REQUIRE(many.terminated == one.terminated);
+    REQUIRE(many.truncated == one.truncated);
+    for (int t = 0; t < steps; ++t)
+      for (Index i = 0; i < n; ++i)
+        if (one.truncated[static_cast<std::size_t>(t)][static_cast<std::size_t>(i)])
+          REQUIRE(many.final_observations[static_cast<std::size_t>(t)].col(i) ==
+                  one.final_observations[static_cast<std::size_t>(t)].col(i));
+    REQUIRE(many.episodes.size() == one.episodes.size());
+    for (std::size_t k = 0; k < one.episodes.size(); ++k) {
+      REQUIRE(many.episodes[k].env_index == one.episodes[k].env_index);
+      REQUIRE(many.episodes[k].episode_return == one.episodes[k].episode_return);
+    }
+  }
+}
+
+TEST_CASE("VecEnv seeds env i from (seed, i), auto-resets and records episodes", "[env][vec_env]") {
+  const Index n = 3;
+  const std::uint64_t seed = 99;
+  VecEnv<Pendulum> envs(n, seed, 2);
+  const auto& first = envs.reset();
+  std::vector<Pendulum> reference(static_cast<std::size_t>(n));
+  std::vector<core::Rng> streams;
+  for (Index i = 0; i < n; ++i) {
+    streams.push_back(core::Rng(seed).split(static_cast<std::uint64_t>(i)));
+    REQUIRE(first.col(i) ==
+            reference[static_cast<std::size_t>(i)].reset(streams.back().next_u64()));
+  }
+  std::vector<double> returns(static_cast<std::size_t>(n), 0.0);
+  const Matrix<double, 1, Dynamic> actions = Matrix<double, 1, Dynamic>::Constant(1, n, 0.3);
+  for (int t = 1; t <= 200; ++t) {
+    envs.step(actions);
+    for (Index i = 0; i < n; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      const auto expected = reference[u].step(Pendulum::Action::Constant(0.3));
+      returns[u] += expected.reward;
+      REQUIRE(envs.rewards()[i] == expected.reward);
+      REQUIRE(envs.truncated()[u] == (t == 200 ? 1 : 0));
+      REQUIRE_FALSE(envs.terminated()[u]);
+      if (t < 200) {
+        REQUIRE(envs.observations().col(i) == expected.observation);
+      } else {
+        REQUIRE(envs.final_observations().col(i) == expected.observation);
+        REQUIRE(envs.observations().col(i) == reference[u].reset(streams[u].next_u64()));
+      }
+    }
+  }
+  const auto episodes = envs.take_finished_episodes();
+  REQUIRE(episodes.size() == static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) {
+    CHECK(episodes[static_cast<std::size_t>(i)].env_index == i);
+    CHECK(episodes[static_cast<std::size_t>(i)].length == 200);
+    CHECK(episodes[static_cast<std::size_t>(i)].episode_return ==
+          Approx(returns[static_cast<std::size_t>(i)]).epsilon(1e-12));
+  }
+  CHECK(envs.take_finished_episodes().empty());
+  envs.step(actions);
+  CHECK_FALSE(envs.truncated()[0]);
+  reference[0].step(Pendulum::Action::Constant(0.3));
+  CHECK(envs.env(0).theta() == reference[0].theta());
+}
+
+TEST_CASE("VecEnv rejects bad actions and bad sizes", "[env][vec_env]") {
+  VecEnv<Pendulum> envs(4, 1, 2);
+  envs.reset();
+  Matrix<double, 1, Dynamic> actions = Matrix<double, 1, Dynamic>::Zero(1, 4);
+  actions(0, 2) = std::nan("");
+  CHECK_THROWS_WITH(envs.step(actions), Catch::Contains("env 2") && Catch::Contains("action[0]"));
+  CHECK_THROWS_WITH(envs.step(Matrix<double, 1, Dynamic>::Zero(1, 3)),
+                    Catch::Contains("1 x 3") && Catch::Contains("expected 1 x 4"));
+  CHECK_THROWS_WITH(envs.env(4), Catch::Contains("index 4"));
+  CHECK_THROWS_WITH(VecEnv<Pendulum>(0, 1, 1), Catch::Contains("n = 0"));
+  CHECK_THROWS_WITH(VecEnv<Pendulum>(2, 1, 0), Catch::Contains("threads = 0"));
+}
+
+TEST_CASE("VecEnv propagates an exception thrown on a worker thread", "[env][vec_env]") {
+  VecEnv<ThrowingEnv> envs(4, 1, 2);  // envs 2 and 3 run on the worker
+  envs.reset();
+  Matrix<double, 1, Dynamic> actions = Matrix<double, 1, Dynamic>::Zero(1, 4);
+  actions(0, 3) = 0.75;
+  CHECK_THROWS_WITH(envs.step(actions), Catch::Contains("refused action 0.75"));
+  actions(0, 3) = 0.0;
+  envs.reset();
+  CHECK_NOTHROW(envs.step(actions));
+}
