@@ -7,6 +7,9 @@
 #include <concepts>
 #include <cstdint>
 
+#include <string>
+
+#include "nasrl/core/checkpoint.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/types.hpp"
 
@@ -32,6 +35,16 @@ concept Env = requires(E& env, const typename E::Action& action, std::uint64_t s
   { env.reset(seed) } -> std::same_as<typename E::Observation>;
   { env.step(action) } -> std::same_as<Step<E::obs_dim, typename E::Info>>;
   { env.max_episode_steps() } -> std::convertible_to<int>;
+};
+
+// An environment whose complete state (mid-episode) can be saved and restored, so that a
+// checkpointed training run resumes bitwise exactly.
+template <class E>
+concept SnapshotEnv = Env<E> &&
+    requires(const E& env, E& target, core::CheckpointWriter& writer,
+             const core::CheckpointReader& reader, const std::string& prefix) {
+  env.save_state(writer, prefix);
+  target.load_state(reader, prefix);
 };
 
 // Rejects NaN/Inf actions with an error naming the entry, and clips the rest to [-1, 1].

@@ -1,0 +1,524 @@
+#pragma once
+// Trainer<E, Actor>: the PPO loop shared by regular PPO and HyperPPO (design.md §5-6).
+// Per iteration: the actor provides M policies (M = 1 for PPO), the N environments are split
+// into M contiguous chunks, T steps are collected, GAE runs per environment, then K epochs of
+// minibatches in which every minibatch holds an equal slice of every architecture's samples;
+// the actor re-estimates its policies before every minibatch loss. The critic is a fixed MLP
+// on [normalised observation, architecture features]. One Adam updates actor, critic and the
+// selected log-stds. All buffers are allocated in the constructor.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "nasrl/core/adam.hpp"
+#include "nasrl/core/checkpoint.hpp"
+#include "nasrl/core/error.hpp"
+#include "nasrl/core/rng.hpp"
+#include "nasrl/env/env.hpp"
+#include "nasrl/env/vec_env.hpp"
+#include "nasrl/nn/mlp.hpp"
+#include "nasrl/rl/config.hpp"
+#include "nasrl/rl/gae.hpp"
+#include "nasrl/rl/gaussian.hpp"
+#include "nasrl/rl/ppo_loss.hpp"
+#include "nasrl/rl/running_norm.hpp"
+
+namespace nasrl::rl {
+
+struct IterationStats {
+  long iteration = 0;
+  long env_steps = 0;
+  double steps_per_second = 0;
+  double mean_episode_return = NAN;  // over the last 100 finished episodes
+  double mean_episode_length = NAN;
+  long episodes = 0;  // finished in this iteration
+  double policy_loss = 0;
+  double value_loss = 0;
+  double entropy = 0;
+  double approx_kl = 0;
+  double clip_fraction = 0;
+  double grad_norm = 0;
+  double learning_rate = 0;
+  double eta_seconds = 0;
+};
+
+// Thrown when a loss or gradient becomes non-finite; the message names the iteration.
+class TrainingDiverged : public Error {
+ public:
+  using Error::Error;
+};
+
+template <env::Env E, class Actor, class Scalar = float>
+class Trainer {
+ public:
+  static constexpr int obs_dim = E::obs_dim;
+  static constexpr int act_dim = E::act_dim;
+  static constexpr int critic_in = obs_dim + Actor::critic_feature_dim;
+  using Critic = nn::Mlp<Scalar, nn::Tanh, critic_in, 64, 64, 1>;
+  using Callback = std::function<void(const IterationStats&)>;
+
+  Trainer(const PpoConfig& config, Actor actor, env::VecEnv<E>& envs, core::Rng rng,
+          std::size_t num_architectures = 1)
+      : config_(config),
+        actor_(std::move(actor)),
+        envs_(envs),
+        rng_(rng),
+        log_std_(actor_.groups() > 1 ? config.std_mode : StdMode::csd, act_dim, num_architectures,
+                 config.initial_log_std),
+        adam_(core::AdamConfig{.learning_rate = config.learning_rate,
+                               .epsilon = config.adam_epsilon}),
+        obs_norm_(obs_dim),
+        return_norm_(config.num_envs, config.gamma),
+        groups_(actor_.groups()),
+        steps_(config.rollout_steps),
+        envs_count_(config.num_envs) {
+    validate(config_, static_cast<int>(groups_));
+    core::require(envs.size() == config.num_envs, "Trainer: the VecEnv has ", envs.size(),
+                  " environments, the config says num_envs = ", config.num_envs);
+    critic_.init_orthogonal(rng_, std::sqrt(2.0), 1.0);
+    const Index samples = static_cast<Index>(steps_) * envs_count_;
+    inputs_.resize(critic_in, samples);
+    actions_.resize(act_dim, samples);
+    for (auto* m :
+         {&log_probs_, &values_, &rewards_, &next_values_, &ends_, &advantages_, &returns_})
+      m->setZero(steps_, envs_count_);
+    step_inputs_.resize(critic_in, envs_count_);
+    bootstrap_inputs_.resize(critic_in, envs_count_);
+    chunk_ = envs_count_ / static_cast<Index>(groups_);
+    slice_ = static_cast<Index>(steps_) * chunk_ / config_.minibatches;
+    minibatch_ = slice_ * static_cast<Index>(groups_);
+    mb_inputs_.resize(critic_in, minibatch_);
+    mb_actions_.resize(act_dim, minibatch_);
+    mb_old_log_probs_.resize(minibatch_);
+    mb_advantages_.resize(minibatch_);
+    mb_returns_.resize(minibatch_);
+    mb_old_values_.resize(minibatch_);
+    mb_values_.resize(1, minibatch_);
+    group_samples_.assign(groups_, std::vector<Index>(static_cast<std::size_t>(steps_ * chunk_)));
+    noise_.resize(act_dim, envs_count_);
+  }
+
+  // Trains for at least `total_env_steps` (whole iterations); callback after every iteration.
+  void train(long total_env_steps, const Callback& callback = {}) {
+    core::require(total_env_steps > 0, "Trainer::train: total_env_steps = ", total_env_steps,
+                  ", expected > 0");
+    const long per_iteration = config_.samples_per_iteration();
+    const long iterations = (total_env_steps + per_iteration - 1) / per_iteration;
+    total_iterations_ = std::max(total_iterations_, iterations);
+    if (!started_) {
+      current_obs_ = envs_.reset();
+      started_ = true;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    const long first = iteration_;
+    while (iteration_ < total_iterations_) {
+      const auto iteration_start = std::chrono::steady_clock::now();
+      set_learning_rate_for_iteration();
+      collect();
+      compute_advantages();
+      IterationStats stats = optimise();
+      ++iteration_;
+      env_steps_ += per_iteration;
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - iteration_start).count();
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      stats.iteration = iteration_;
+      stats.env_steps = env_steps_;
+      stats.steps_per_second = static_cast<double>(per_iteration) / std::max(seconds, 1e-9);
+      stats.eta_seconds = elapsed / static_cast<double>(iteration_ - first) *
+                          static_cast<double>(total_iterations_ - iteration_);
+      fill_episode_stats(stats);
+      last_stats_ = stats;
+      if (config_.progress) print_progress(stats);
+      if (!config_.csv_log.empty()) append_csv(stats);
+      if (!config_.checkpoint.empty() &&
+          (iteration_ % config_.checkpoint_every == 0 || iteration_ == total_iterations_))
+        save_checkpoint(config_.checkpoint);
+      if (callback) callback(stats);
+    }
+  }
+
+  // Everything needed to continue exactly: parameters, Adam moments and step count,
+  // normalisers, RNG, counters, and the environments' states when they support snapshots.
+  void save_checkpoint(const std::filesystem::path& path) {
+    core::CheckpointWriter writer;
+    writer.add_int("trainer/iteration", iteration_);
+    writer.add_int("trainer/env_steps", env_steps_);
+    writer.add_int("trainer/total_iterations", total_iterations_);
+    writer.add_int("trainer/started", started_ ? 1 : 0);
+    writer.add_int("trainer/obs_dim", obs_dim);
+    writer.add_int("trainer/act_dim", act_dim);
+    writer.add_int("adam/steps", adam_.steps());
+    writer.add_matrix("adam/learning_rate", Matrix<double, 1, 1>::Constant(adam_.learning_rate()));
+    writer.add_rng("trainer/rng", rng_);
+    actor_.save(writer, "actor");
+    writer.add_params("critic", critic_);
+    int index = 0;
+    log_std_.visit_all([&](auto& param) {
+      const std::string base = "log_std/" + std::to_string(index++);
+      writer.add_matrix(base + "/value", param.value);
+      writer.add_matrix(base + "/adam_m", param.adam_m);
+      writer.add_matrix(base + "/adam_v", param.adam_v);
+    });
+    obs_norm_.save(writer, "obs_norm");
+    return_norm_.save(writer, "return_norm");
+    writer.add_matrix("trainer/current_obs", current_obs_);
+    if constexpr (env::SnapshotEnv<E>) envs_.save(writer, "envs");
+    writer.write(path);
+  }
+
+  // Loads a checkpoint written by save_checkpoint of a trainer with the same configuration.
+  // The file is fully validated (magic, version, checksum, every shape) before use.
+  void load_checkpoint(const std::filesystem::path& path) {
+    const core::CheckpointReader reader(path);
+    core::require(reader.read_int("trainer/obs_dim") == obs_dim &&
+                      reader.read_int("trainer/act_dim") == act_dim,
+                  "checkpoint '", path.string(), "': written for obs/act dims ",
+                  reader.read_int("trainer/obs_dim"), "/", reader.read_int("trainer/act_dim"),
+                  ", this trainer has ", obs_dim, "/", act_dim);
+    iteration_ = reader.read_int("trainer/iteration");
+    env_steps_ = reader.read_int("trainer/env_steps");
+    total_iterations_ = reader.read_int("trainer/total_iterations");
+    started_ = reader.read_int("trainer/started") != 0;
+    adam_.set_steps(reader.read_int("adam/steps"));
+    Matrix<double, 1, 1> lr;
+    reader.read_matrix("adam/learning_rate", lr);
+    adam_.set_learning_rate(lr(0, 0));
+    reader.read_rng("trainer/rng", rng_);
+    actor_.load(reader, "actor");
+    reader.read_params("critic", critic_);
+    int index = 0;
+    log_std_.visit_all([&](auto& param) {
+      const std::string base = "log_std/" + std::to_string(index++);
+      reader.read_matrix(base + "/value", param.value);
+      reader.read_matrix(base + "/adam_m", param.adam_m);
+      reader.read_matrix(base + "/adam_v", param.adam_v);
+    });
+    obs_norm_.load(reader, "obs_norm");
+    return_norm_.load(reader, "return_norm");
+    current_obs_.resize(obs_dim, envs_count_);
+    reader.read_matrix("trainer/current_obs", current_obs_);
+    if constexpr (env::SnapshotEnv<E>) envs_.load(reader, "envs");
+  }
+
+  [[nodiscard]] const PpoConfig& config() const { return config_; }
+  Actor& actor() { return actor_; }
+  const Actor& actor() const { return actor_; }
+  Critic& critic() { return critic_; }
+  LogStd<Scalar>& log_std() { return log_std_; }
+  [[nodiscard]] const RunningNorm<obs_dim>& obs_norm() const { return obs_norm_; }
+  [[nodiscard]] long iteration() const { return iteration_; }
+  [[nodiscard]] long env_steps() const { return env_steps_; }
+  [[nodiscard]] const IterationStats& last_stats() const { return last_stats_; }
+  [[nodiscard]] double learning_rate() const { return adam_.learning_rate(); }
+
+ private:
+  void set_learning_rate_for_iteration() {
+    if (config_.kl_adaptive) return;  // adapted per minibatch instead
+    const double progress = total_iterations_ > 0 ? static_cast<double>(iteration_) /
+                                                        static_cast<double>(total_iterations_)
+                                                  : 0.0;
+    const core::LearningRateSchedule schedule{config_.lr_schedule, config_.learning_rate,
+                                              config_.final_learning_rate};
+    adam_.set_learning_rate(std::max(schedule.at(std::min(progress, 1.0)), 1e-12));
+  }
+
+  // Normalised observation (and architecture features) of every env into `out`.
+  void make_inputs(const Matrix<double, obs_dim, Dynamic>& raw, Batch<Scalar, critic_in>& out) {
+    auto top = out.template topRows<obs_dim>();
+    if (config_.normalize_observations)
+      obs_norm_.normalize(raw, top);
+    else
+      top = raw.template cast<Scalar>();
+    if constexpr (Actor::critic_feature_dim > 0)
+      for (std::size_t m = 0; m < groups_; ++m)
+        for (Index i = 0; i < chunk_; ++i)
+          actor_.critic_features(m, out.template bottomRows<Actor::critic_feature_dim>().col(
+                                        static_cast<Index>(m) * chunk_ + i));
+  }
+
+  void collect() {
+    actor_.begin_iteration(rng_);
+    std::vector<std::size_t> ids(groups_);
+    for (std::size_t m = 0; m < groups_; ++m) ids[m] = actor_.architecture_id(m);
+    log_std_.select(ids);
+    for (int t = 0; t < steps_; ++t) {
+      if (config_.normalize_observations) obs_norm_.update(current_obs_);
+      make_inputs(current_obs_, step_inputs_);
+      const Index offset = static_cast<Index>(t) * envs_count_;
+      inputs_.middleCols(offset, envs_count_) = step_inputs_;
+      for (Index k = 0; k < noise_.size(); ++k)
+        noise_.data()[k] = static_cast<Scalar>(rng_.normal());
+      for (std::size_t m = 0; m < groups_; ++m) {
+        const Index begin = static_cast<Index>(m) * chunk_;
+        const auto& mean = actor_.policy(m).forward(
+            step_inputs_.template topRows<obs_dim>().middleCols(begin, chunk_));
+        const auto& log_std = log_std_.of(actor_.architecture_id(m)).value;
+        for (Index i = 0; i < chunk_; ++i) {
+          auto action = actions_.col(offset + begin + i);
+          action = mean.col(i) + (log_std.array().exp() * noise_.col(begin + i).array()).matrix();
+          log_probs_(t, begin + i) = gaussian_log_prob(action, mean.col(i), log_std);
+        }
+      }
+      values_.row(t) = critic_.forward(step_inputs_).template cast<double>();
+      envs_.step(actions_.middleCols(offset, envs_count_));
+      record_step(t);
+      current_obs_ = envs_.observations();
+    }
+    make_inputs(current_obs_, step_inputs_);
+    const auto& last_values = critic_.forward(step_inputs_);
+    for (Index i = 0; i < envs_count_; ++i)
+      if (ends_(steps_ - 1, i) == 0) next_values_(steps_ - 1, i) = last_values(0, i);
+  }
+
+  void record_step(int t) {
+    Eigen::VectorXd rewards = envs_.rewards() * config_.reward_scale;
+    const auto& terminated = envs_.terminated();
+    const auto& truncated = envs_.truncated();
+    auto ended = [&](Index i) {
+      return terminated[static_cast<std::size_t>(i)] || truncated[static_cast<std::size_t>(i)];
+    };
+    if (config_.normalize_returns) return_norm_.scale(rewards, ended, true);
+    rewards_.row(t) = rewards.transpose();
+    bool any_truncated = false;
+    for (Index i = 0; i < envs_count_; ++i) {
+      ends_(t, i) = ended(i) ? 1.0 : 0.0;
+      if (t > 0 && ends_(t - 1, i) == 0) next_values_(t - 1, i) = values_(t, i);
+      if (terminated[static_cast<std::size_t>(i)]) next_values_(t, i) = 0.0;
+      any_truncated |=
+          truncated[static_cast<std::size_t>(i)] && !terminated[static_cast<std::size_t>(i)];
+    }
+    if (any_truncated) {  // bootstrap from the value of the final observation
+      make_inputs(envs_.final_observations(), bootstrap_inputs_);
+      const auto& final_values = critic_.forward(bootstrap_inputs_);
+      for (Index i = 0; i < envs_count_; ++i)
+        if (truncated[static_cast<std::size_t>(i)] && !terminated[static_cast<std::size_t>(i)])
+          next_values_(t, i) = final_values(0, i);
+    }
+    for (const auto& episode : envs_.take_finished_episodes()) {
+      recent_returns_.push_back(episode.episode_return);
+      recent_lengths_.push_back(episode.length);
+      if (recent_returns_.size() > 100) {
+        recent_returns_.pop_front();
+        recent_lengths_.pop_front();
+      }
+      ++episodes_this_iteration_;
+    }
+  }
+
+  void compute_advantages() {
+    gae(rewards_, values_, next_values_, ends_, config_.gamma, config_.gae_lambda, advantages_,
+        returns_);
+  }
+
+  IterationStats optimise() {
+    const PpoLossConfig loss_config = config_.loss();
+    for (std::size_t m = 0; m < groups_; ++m) {  // sample (t, env) of group m as t * N + env
+      auto& samples = group_samples_[m];
+      std::size_t k = 0;
+      for (Index t = 0; t < steps_; ++t)
+        for (Index i = 0; i < chunk_; ++i)
+          samples[k++] = t * envs_count_ + static_cast<Index>(m) * chunk_ + i;
+    }
+    IterationStats stats;
+    PpoLossStats sum;
+    double grad_norm_sum = 0;
+    int updates = 0;
+    for (int epoch = 0; epoch < config_.epochs; ++epoch) {
+      for (auto& samples : group_samples_) rng_.shuffle(samples.begin(), samples.end());
+      for (int j = 0; j < config_.minibatches; ++j) {
+        gather_minibatch(j);
+        core::zero_grad(actor_, critic_, log_std_);
+        PpoLossStats minibatch;
+        for (std::size_t m = 0; m < groups_; ++m) {
+          actor_.refresh(m);
+          const Index begin = static_cast<Index>(m) * slice_;
+          auto& policy = actor_.policy(m);
+          const auto& mean =
+              policy.forward(mb_inputs_.template topRows<obs_dim>().middleCols(begin, slice_));
+          auto& log_std = log_std_.of(actor_.architecture_id(m));
+          mb_mean_ = mean;
+          minibatch += ppo_policy_loss(loss_config, mb_mean_, slice_actions_(begin), log_std.value,
+                                       mb_old_log_probs_.segment(begin, slice_),
+                                       mb_advantages_.segment(begin, slice_),
+                                       static_cast<double>(minibatch_), d_mean_, log_std.grad);
+          policy.backward(d_mean_);
+          actor_.accumulate(m);
+        }
+        mb_values_ = critic_.forward(mb_inputs_);
+        minibatch.value_loss = ppo_value_loss(loss_config, mb_values_, mb_old_values_, mb_returns_,
+                                              static_cast<double>(minibatch_), d_values_);
+        critic_.backward(d_values_);
+        const double norm = core::clip_grad_norm(config_.max_grad_norm, actor_, critic_, log_std_);
+        const double loss = minibatch.total(loss_config);
+        if (!std::isfinite(loss) || !std::isfinite(norm)) {
+          std::ostringstream message;
+          message << "Trainer: non-finite " << (std::isfinite(loss) ? "gradient norm" : "loss")
+                  << " (loss " << loss << ", gradient norm " << norm << ") at iteration "
+                  << iteration_ + 1 << ", epoch " << epoch + 1 << ", minibatch " << j + 1
+                  << "; training stopped, the last checkpoint is kept";
+          throw TrainingDiverged(message.str());
+        }
+        adam_.step(actor_, critic_, log_std_);
+        if (config_.kl_adaptive) adapt_learning_rate(minibatch.approx_kl);
+        sum += minibatch;
+        grad_norm_sum += norm;
+        ++updates;
+      }
+    }
+    const double n = updates;
+    stats.policy_loss = sum.policy_loss / n;
+    stats.value_loss = sum.value_loss / n;
+    stats.entropy = sum.entropy / n;
+    stats.approx_kl = sum.approx_kl / n;
+    stats.clip_fraction = sum.clip_fraction / n;
+    stats.grad_norm = grad_norm_sum / n;
+    stats.learning_rate = adam_.learning_rate();
+    return stats;
+  }
+
+  // The actions of the slice starting at column `begin` of the minibatch.
+  const Batch<Scalar>& slice_actions_(Index begin) {
+    mb_slice_actions_ = mb_actions_.middleCols(begin, slice_);
+    return mb_slice_actions_;
+  }
+
+  void gather_minibatch(int j) {
+    for (std::size_t m = 0; m < groups_; ++m) {
+      const auto& samples = group_samples_[m];
+      for (Index k = 0; k < slice_; ++k) {
+        const Index sample = samples[static_cast<std::size_t>(j * slice_ + k)];
+        const Index t = sample / envs_count_;
+        const Index i = sample % envs_count_;
+        const Index column = static_cast<Index>(m) * slice_ + k;
+        mb_inputs_.col(column) = inputs_.col(sample);
+        mb_actions_.col(column) = actions_.col(sample);
+        mb_old_log_probs_[column] = log_probs_(t, i);
+        mb_advantages_[column] = advantages_(t, i);
+        mb_returns_[column] = returns_(t, i);
+        mb_old_values_[column] = values_(t, i);
+      }
+    }
+    if (config_.normalize_advantages && minibatch_ > 1) {
+      const double mean = mb_advantages_.mean();
+      const double std = std::sqrt((mb_advantages_.array() - mean).square().sum() /
+                                   static_cast<double>(minibatch_ - 1));
+      mb_advantages_ = (mb_advantages_.array() - mean) / (std + 1e-8);
+    }
+  }
+
+  // rl_games' KL-adaptive rule, per minibatch.
+  void adapt_learning_rate(double kl) {
+    double lr = adam_.learning_rate();
+    if (kl > 2.0 * config_.target_kl)
+      lr = std::max(lr / 1.5, config_.min_learning_rate);
+    else if (kl < 0.5 * config_.target_kl)
+      lr = std::min(lr * 1.5, config_.max_learning_rate);
+    adam_.set_learning_rate(lr);
+  }
+
+  void fill_episode_stats(IterationStats& stats) {
+    stats.episodes = episodes_this_iteration_;
+    episodes_this_iteration_ = 0;
+    if (recent_returns_.empty()) return;
+    stats.mean_episode_return =
+        std::accumulate(recent_returns_.begin(), recent_returns_.end(), 0.0) /
+        static_cast<double>(recent_returns_.size());
+    stats.mean_episode_length =
+        std::accumulate(recent_lengths_.begin(), recent_lengths_.end(), 0.0) /
+        static_cast<double>(recent_lengths_.size());
+  }
+
+  static std::string format_duration(double seconds) {
+    const long s = std::lround(std::max(seconds, 0.0));
+    char text[32];
+    if (s >= 3600)
+      std::snprintf(text, sizeof text, "%ldh%02ldm", s / 3600, (s / 60) % 60);
+    else
+      std::snprintf(text, sizeof text, "%ldm%02lds", s / 60, s % 60);
+    return text;
+  }
+
+  void print_progress(const IterationStats& s) const {
+    std::fprintf(stderr, "iter %5ld/%ld | steps %10ld | %9.0f steps/s | return %10.2f | ETA %s\n",
+                 s.iteration, total_iterations_, s.env_steps, s.steps_per_second,
+                 s.mean_episode_return, format_duration(s.eta_seconds).c_str());
+  }
+
+  void append_csv(const IterationStats& s) {
+    const bool fresh =
+        !csv_header_written_ && !(std::filesystem::exists(config_.csv_log) && iteration_ > 1);
+    std::ofstream out(config_.csv_log, fresh ? std::ios::trunc : std::ios::app);
+    core::require(static_cast<bool>(out), "Trainer: cannot write CSV log '", config_.csv_log, "'");
+    if (fresh)
+      out << "iteration,env_steps,steps_per_second,mean_episode_return,mean_episode_length,"
+             "episodes,policy_loss,value_loss,entropy,approx_kl,clip_fraction,grad_norm,"
+             "learning_rate\n";
+    csv_header_written_ = true;
+    out << s.iteration << ',' << s.env_steps << ',' << s.steps_per_second << ','
+        << s.mean_episode_return << ',' << s.mean_episode_length << ',' << s.episodes << ','
+        << s.policy_loss << ',' << s.value_loss << ',' << s.entropy << ',' << s.approx_kl << ','
+        << s.clip_fraction << ',' << s.grad_norm << ',' << s.learning_rate << '\n';
+  }
+
+  PpoConfig config_;
+  Actor actor_;
+  env::VecEnv<E>& envs_;
+  core::Rng rng_;
+  Critic critic_;
+  LogStd<Scalar> log_std_;
+  core::Adam adam_;
+  RunningNorm<obs_dim> obs_norm_;
+  ReturnNorm return_norm_;
+
+  std::size_t groups_;
+  int steps_;
+  Index envs_count_;
+  Index chunk_ = 0;      // envs per architecture
+  Index slice_ = 0;      // samples per architecture per minibatch
+  Index minibatch_ = 0;  // samples per minibatch
+
+  // Rollout storage: sample (t, env) is column t * N + env; per-step scalars are T x N.
+  Batch<Scalar, critic_in> inputs_;
+  Batch<Scalar, act_dim> actions_;
+  Eigen::MatrixXd log_probs_, values_, rewards_, next_values_, ends_, advantages_, returns_;
+  Matrix<double, obs_dim, Dynamic> current_obs_;
+  Batch<Scalar, critic_in> step_inputs_;
+  Batch<Scalar, critic_in> bootstrap_inputs_;
+  Batch<Scalar, act_dim> noise_;
+
+  // Minibatch storage: architecture m occupies columns [m * slice, (m + 1) * slice).
+  std::vector<std::vector<Index>> group_samples_;
+  Batch<Scalar, critic_in> mb_inputs_;
+  Batch<Scalar, act_dim> mb_actions_;
+  Batch<Scalar> mb_slice_actions_;
+  Batch<Scalar> mb_mean_;
+  Batch<Scalar> d_mean_;
+  Eigen::VectorXd mb_old_log_probs_, mb_advantages_, mb_returns_, mb_old_values_;
+  Matrix<Scalar, 1, Dynamic> mb_values_;
+  Matrix<Scalar, 1, Dynamic> d_values_;
+
+  long iteration_ = 0;
+  long env_steps_ = 0;
+  long total_iterations_ = 0;
+  bool started_ = false;
+  long episodes_this_iteration_ = 0;
+  std::deque<double> recent_returns_;
+  std::deque<double> recent_lengths_;
+  IterationStats last_stats_;
+  bool csv_header_written_ = false;
+};
+
+}  // namespace nasrl::rl
