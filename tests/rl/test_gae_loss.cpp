@@ -1,8 +1,10 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <nasrl/rl/config_json.hpp>
 #include <nasrl/rl/gae.hpp>
 #include <nasrl/rl/ppo_loss.hpp>
 #include <nasrl/rl/running_norm.hpp>
+#include <sstream>
 
 using namespace nasrl;
 
@@ -142,4 +144,35 @@ TEST_CASE("RunningNorm merges batches exactly like one big batch", "[norm]") {
   REQUIRE(std::abs(normalised.cast<double>().rowwise().mean()(0)) < 1e-5);
   REQUIRE_THROWS_WITH(whole.update(Matrix<double>::Zero(2, 4)),
                       Catch::Contains("batch has 2 rows, expected 3"));
+}
+
+TEST_CASE("PpoConfig round-trips through JSON and rejects bad keys and values", "[config]") {
+  rl::PpoConfig config;
+  config.meta_batch = 8;
+  config.std_mode = rl::StdMode::vsd;
+  config.sampler = arch::SamplingMode::uniform;
+  config.policy_hidden = {32};
+  const auto json = rl::to_json(config);
+  const rl::PpoConfig back = rl::config_from_json(json);
+  REQUIRE(rl::to_json(back) == json);
+  REQUIRE(back.std_mode == rl::StdMode::vsd);
+  REQUIRE(back.policy_hidden == std::vector<long>{32});
+  REQUIRE_THROWS_WITH(rl::config_from_json(nlohmann::json{{"num_env", 3}}),
+                      Catch::Contains("unknown key 'num_env'"));
+  REQUIRE_THROWS_WITH(rl::config_from_json(nlohmann::json{{"gamma", "high"}}),
+                      Catch::Contains("key 'gamma'"));
+  REQUIRE_THROWS_WITH(rl::config_from_json(nlohmann::json{{"std_mode", "both"}}),
+                      Catch::Contains("'both'"));
+  std::ostringstream printed;
+  printed << config;
+  REQUIRE_THAT(printed.str(), Catch::Contains("std_mode = vsd"));
+}
+
+TEST_CASE("PpoConfig validation names the bad field", "[config]") {
+  rl::PpoConfig config;
+  config.num_envs = 100;
+  REQUIRE_THROWS_WITH(rl::validate(config, 16), Catch::Contains("num_envs = 100"));
+  config = {};
+  config.minibatches = 3;
+  REQUIRE_THROWS_WITH(rl::validate(config, 16), Catch::Contains("minibatches = 3"));
 }

@@ -7,32 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "nasrl/arch/sampler.hpp"
 #include "nasrl/core/adam.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/rl/gaussian.hpp"
 #include "nasrl/rl/ppo_loss.hpp"
 
 namespace nasrl::rl {
-
-enum class SamplerKind { biased, uniform, sequential };
-
-inline std::string to_string(SamplerKind kind) {
-  switch (kind) {
-    case SamplerKind::biased:
-      return "biased";
-    case SamplerKind::uniform:
-      return "uniform";
-    case SamplerKind::sequential:
-      return "sequential";
-  }
-  return "?";
-}
-inline SamplerKind sampler_from_string(const std::string& text) {
-  if (text == "biased") return SamplerKind::biased;
-  if (text == "uniform") return SamplerKind::uniform;
-  if (text == "sequential") return SamplerKind::sequential;
-  core::fail("sampler '", text, "' is unknown, expected 'biased', 'uniform' or 'sequential'");
-}
 
 struct PpoConfig {
   // Data collection.
@@ -70,7 +51,7 @@ struct PpoConfig {
   std::vector<long> policy_hidden = {64, 64};
   // HyperPPO only.
   int meta_batch = 16;
-  SamplerKind sampler = SamplerKind::biased;
+  arch::SamplingMode sampler = arch::SamplingMode::biased;
   StdMode std_mode = StdMode::csd;
   // Output.
   bool progress = true;       // progress line on stderr
@@ -160,12 +141,26 @@ void visit_fields(Config& c, F&& f) {
   f("checkpoint_every", c.checkpoint_every);
 }
 
+inline const char* sampling_mode_name(arch::SamplingMode mode) {
+  switch (mode) {
+    case arch::SamplingMode::uniform:
+      return "uniform";
+    case arch::SamplingMode::biased:
+      return "biased";
+    case arch::SamplingMode::sequential:
+      return "sequential";
+  }
+  return "unknown";
+}
+
 inline std::ostream& operator<<(std::ostream& out, const PpoConfig& config) {
   auto print = [&](const char* name, const auto& value) {
     using T = std::decay_t<decltype(value)>;
     out << "  " << name << " = ";
     if constexpr (std::is_same_v<T, std::vector<long>>) {
       for (std::size_t i = 0; i < value.size(); ++i) out << (i ? "-" : "") << value[i];
+    } else if constexpr (std::is_same_v<T, arch::SamplingMode>) {
+      out << sampling_mode_name(value);
     } else if constexpr (std::is_enum_v<T>) {
       out << to_string(value);
     } else if constexpr (std::is_same_v<T, bool>) {
