@@ -1,0 +1,128 @@
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nasrl/env/pendulum.hpp>
+#include <nasrl/rl/ppo.hpp>
+
+using namespace nasrl;
+
+namespace {
+// Pendulum whose reward turns NaN after a number of steps (a simulator gone wrong).
+struct PoisonedPendulumConfig {
+  int poison_after = 100;
+};
+class PoisonedPendulum {
+ public:
+  static constexpr int obs_dim = 3, act_dim = 1;
+  using Observation = Vector<double, 3>;
+  using Action = Vector<double, 1>;
+  using Info = env::PendulumInfo;
+  using Config = PoisonedPendulumConfig;
+  explicit PoisonedPendulum(Config config = {}) : config_(config) {}
+  Observation reset(std::uint64_t seed) { return pendulum_.reset(seed); }
+  env::Step<3, Info> step(const Action& action) {
+    auto result = pendulum_.step(action);
+    if (++steps_ > config_.poison_after) result.reward = std::numeric_limits<double>::quiet_NaN();
+    return result;
+  }
+  [[nodiscard]] int max_episode_steps() const { return pendulum_.max_episode_steps(); }
+
+ private:
+  Config config_;
+  env::Pendulum pendulum_;
+  long steps_ = 0;
+};
+
+rl::PpoConfig small_config() {
+  rl::PpoConfig config;
+  config.num_envs = 4;
+  config.rollout_steps = 32;
+  config.env_threads = 1;
+  config.minibatches = 2;
+  config.policy_hidden = {16};
+  config.progress = false;
+  return config;
+}
+
+std::filesystem::path temp_dir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() / ("nasrl_trainer_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+}  // namespace
+
+TEST_CASE("a NaN reward stops training with the iteration named; the checkpoint survives",
+          "[trainer]") {
+  const auto dir = temp_dir("nan");
+  rl::PpoConfig config = small_config();
+  config.checkpoint = (dir / "run.ckpt").string();
+  config.checkpoint_every = 1;
+  // 4 envs x 32 steps = 128 env steps per iteration; the poison starts at env step 100 of each env
+  // (iteration 4), so iterations 1-3 complete and checkpoint.
+  env::VecEnv<PoisonedPendulum> envs(config.num_envs, 3, 1);
+  rl::Ppo<PoisonedPendulum> ppo(config, envs, core::Rng{1});
+  REQUIRE_THROWS_AS(ppo.train(20 * 128), rl::TrainingDiverged);
+  try {
+    ppo.train(20 * 128);
+  } catch (const rl::TrainingDiverged& error) {
+    REQUIRE_THAT(error.what(), Catch::Contains("iteration 4") || Catch::Contains("iteration 5"));
+  }
+  REQUIRE(ppo.iteration() == 3);
+  core::CheckpointReader reader(config.checkpoint);
+  REQUIRE(reader.read_int("trainer/iteration") == 3);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a corrupted checkpoint is refused and the trainer state is untouched", "[trainer]") {
+  const auto dir = temp_dir("corrupt");
+  const rl::PpoConfig config = small_config();
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 3, 1);
+  rl::Ppo<env::Pendulum> ppo(config, envs, core::Rng{1});
+  ppo.train(2 * 128);
+  const auto good = dir / "good.ckpt";
+  ppo.save_checkpoint(good);
+  const auto bad = dir / "bad.ckpt";
+  std::filesystem::copy_file(good, bad);
+  {
+    std::fstream file(bad, std::ios::in | std::ios::out | std::ios::binary);
+    file.seekp(100);
+    file.put('\x55');
+  }
+  const Matrix<float> before = ppo.policy().weight(0).value;
+  REQUIRE_THROWS_WITH(ppo.load_checkpoint(bad), Catch::Contains("checksum mismatch"));
+  REQUIRE(ppo.policy().weight(0).value == before);
+  REQUIRE(ppo.iteration() == 2);
+  std::filesystem::resize_file(bad, 50);
+  REQUIRE_THROWS_WITH(ppo.load_checkpoint(bad), Catch::Contains("truncated"));
+  REQUIRE_NOTHROW(ppo.load_checkpoint(good));
+
+  // A checkpoint of a different architecture is refused by shape.
+  rl::PpoConfig other = config;
+  other.policy_hidden = {8};
+  rl::Ppo<env::Pendulum> different(other, envs, core::Rng{1});
+  REQUIRE_THROWS_WITH(different.load_checkpoint(good), Catch::Contains("shape"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("trainer writes a CSV log with one row per iteration", "[trainer]") {
+  const auto dir = temp_dir("csv");
+  rl::PpoConfig config = small_config();
+  config.csv_log = (dir / "log.csv").string();
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 3, 1);
+  rl::Ppo<env::Pendulum> ppo(config, envs, core::Rng{1});
+  int calls = 0;
+  ppo.train(3 * 128, [&](const rl::IterationStats& stats) {
+    ++calls;
+    REQUIRE(stats.iteration == calls);
+    REQUIRE(stats.env_steps == calls * 128);
+  });
+  REQUIRE(calls == 3);
+  std::ifstream in(config.csv_log);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) ++lines;
+  REQUIRE(lines == 4);
+  std::filesystem::remove_all(dir);
+}
