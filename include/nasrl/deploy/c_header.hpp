@@ -131,7 +131,8 @@ ExportReport export_c_header(const nn::DynamicMlp<Scalar, nn::Relu>& policy,
   std::string architecture;
   for (Index width : hidden) {
     shape += " -> " + std::to_string(width);
-    architecture += (architecture.empty() ? "" : "-") + std::to_string(width);
+    if (!architecture.empty()) architecture += '-';
+    architecture += std::to_string(width);
   }
   shape += " -> " + std::to_string(act_dim);
   if (architecture.empty()) architecture = "none (linear policy)";
