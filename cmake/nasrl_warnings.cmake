@@ -11,5 +11,10 @@ endfunction()
 function(nasrl_native target)
   if(NASRL_NATIVE)
     target_compile_options(${target} PRIVATE -march=native)
+    # With AVX-512 enabled, GCC 12 warns about uninitialised lanes inside its own
+    # avx512fintrin.h when Eigen's packet code is inlined (a known false positive).
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE -Wno-uninitialized -Wno-maybe-uninitialized)
+    endif()
   endif()
 endfunction()

@@ -23,6 +23,7 @@ template <class Scalar>
 class FixedActor {
  public:
   using Policy = nn::DynamicMlp<Scalar, nn::Relu>;
+  static constexpr bool per_architecture_std = false;  // may use VSD
   static constexpr int critic_feature_dim = 0;
 
   FixedActor(Index obs_dim, const std::vector<Index>& hidden, Index act_dim, core::Rng& rng)

@@ -67,6 +67,9 @@ class Trainer {
   static constexpr int critic_in = obs_dim + Actor::critic_feature_dim;
   using Critic = nn::Mlp<Scalar, nn::Tanh, critic_in, 64, 64, 1>;
   using Callback = std::function<void(const IterationStats&)>;
+  // Sees each architecture's slice of a minibatch (critic inputs: normalised observations, then
+  // architecture features) right before its policy loss; for inspection and tests.
+  using SliceObserver = std::function<void(std::size_t group, const Batch<Scalar, critic_in>&)>;
 
   Trainer(const PpoConfig& config, Actor actor, env::VecEnv<E>& envs, core::Rng rng,
           std::size_t num_architectures = 1)
@@ -74,8 +77,8 @@ class Trainer {
         actor_(std::move(actor)),
         envs_(envs),
         rng_(rng),
-        log_std_(actor_.groups() > 1 ? config.std_mode : StdMode::csd, act_dim, num_architectures,
-                 config.initial_log_std),
+        log_std_(Actor::per_architecture_std ? config.std_mode : StdMode::csd, act_dim,
+                 num_architectures, config.initial_log_std),
         adam_(core::AdamConfig{.learning_rate = config.learning_rate,
                                .epsilon = config.adam_epsilon}),
         obs_norm_(obs_dim),
@@ -122,7 +125,8 @@ class Trainer {
     }
     const auto start = std::chrono::steady_clock::now();
     const long first = iteration_;
-    while (iteration_ < total_iterations_) {
+    stop_requested_ = false;
+    while (iteration_ < total_iterations_ && !stop_requested_) {
       const auto iteration_start = std::chrono::steady_clock::now();
       set_learning_rate_for_iteration();
       collect();
@@ -212,6 +216,11 @@ class Trainer {
     reader.read_matrix("trainer/current_obs", current_obs_);
     if constexpr (env::SnapshotEnv<E>) envs_.load(reader, "envs");
   }
+
+  // Ends train() after the current iteration (e.g. from the callback once a goal is reached).
+  void request_stop() { stop_requested_ = true; }
+
+  void observe_slices(SliceObserver observer) { slice_observer_ = std::move(observer); }
 
   [[nodiscard]] const PpoConfig& config() const { return config_; }
   Actor& actor() { return actor_; }
@@ -345,6 +354,7 @@ class Trainer {
         for (std::size_t m = 0; m < groups_; ++m) {
           actor_.refresh(m);
           const Index begin = static_cast<Index>(m) * slice_;
+          if (slice_observer_) slice_observer_(m, mb_inputs_.middleCols(begin, slice_));
           auto& policy = actor_.policy(m);
           const auto& mean =
               policy.forward(mb_inputs_.template topRows<obs_dim>().middleCols(begin, slice_));
@@ -519,6 +529,8 @@ class Trainer {
   std::deque<double> recent_lengths_;
   IterationStats last_stats_;
   bool csv_header_written_ = false;
+  SliceObserver slice_observer_;
+  bool stop_requested_ = false;
 };
 
 }  // namespace nasrl::rl
