@@ -2,6 +2,7 @@
 #include <cmath>
 #include <nasrl/core/rng.hpp>
 #include <nasrl/env/bullet/quadrotor.hpp>
+#include <nasrl/env/bullet/quadrotor_controller.hpp>
 #include <numbers>
 #include <vector>
 
@@ -413,4 +414,27 @@ TEST_CASE("episodes are truncated after episode_seconds", "[env][quadrotor]") {
   quad.reset(1);
   REQUIRE(quad.max_episode_steps() == 50);
   for (int t = 1; t <= 50; ++t) REQUIRE(quad.step(quad.hover_action()).truncated == (t == 50));
+}
+
+TEST_CASE("the scripted controller flies every scenario without crashing", "[env][quadrotor]") {
+  for (const auto& dynamics : {crazyflie_quadswarm(), crazyflie_cf2x()}) {
+    for (Scenario scenario : env::bullet::all_scenarios) {
+      QuadrotorConfig config = QuadrotorConfig::only(scenario);  // thrust noise on
+      config.dynamics = dynamics;
+      Quadrotor quad(config);
+      const env::bullet::HoverController controller(dynamics);
+      for (std::uint64_t seed : {1, 2}) {
+        auto obs = quad.reset(seed);
+        env::Step<Quadrotor::obs_dim, Quadrotor::Info> step;
+        for (int t = 0; t < quad.max_episode_steps(); ++t) {
+          step = quad.step(controller.action(obs));
+          obs = step.observation;
+        }
+        CHECK_FALSE(step.info.crashed);
+        CHECK(step.truncated);
+        if (scenario == Scenario::static_goal) CHECK(step.info.distance_to_goal < 0.15);
+        CHECK(step.info.mean_distance_to_goal < 1.5);
+      }
+    }
+  }
 }

@@ -1,0 +1,166 @@
+// Environment throughput (issue 4): control steps per second for one environment and for
+// VecEnv<E> with 64 environments on 1 and 2 threads, for Pendulum and the Bullet quadrotor.
+// Baseline measured in the same run: a bare Bullet world with the quadrotor's setup (one box
+// btRigidBody, a static plane, the same broadphase and solver) stepped twice per control step with
+// a hover force and nothing else - the cost floor of the physics alone.
+// Quadrotor policies: "flying" is the scripted HoverController (thrust noise on, the scenario
+// mixture: the regime of a trained policy); "random" is uniform random actions, which put the
+// drone on the floor within a second (the regime of early training: resting contact solving).
+
+#include <benchmark/benchmark.h>
+
+#include <btBulletDynamicsCommon.h>
+
+
+#include "nasrl/core/rng.hpp"
+#include "nasrl/env/bullet/quadrotor.hpp"
+#include "nasrl/env/bullet/quadrotor_controller.hpp"
+#include "nasrl/env/pendulum.hpp"
+#include "nasrl/env/vec_env.hpp"
+
+using namespace nasrl;
+using env::Pendulum;
+using env::VecEnv;
+using env::bullet::HoverController;
+using env::bullet::Quadrotor;
+
+namespace {
+
+constexpr Index vec_envs = 64;
+
+void set_rate(benchmark::State& state, std::int64_t steps_per_iteration) {
+  state.SetItemsProcessed(state.iterations() * steps_per_iteration);
+  state.counters["steps_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * steps_per_iteration), benchmark::Counter::kIsRate);
+}
+
+void BM_PendulumStep(benchmark::State& state) {
+  Pendulum pendulum;
+  pendulum.reset(1);
+  core::Rng rng(2);
+  Pendulum::Action action = Pendulum::Action::Constant(0.3);
+  for (auto _ : state) {
+    auto step = pendulum.step(action);
+    if (step.truncated) pendulum.reset(rng.next_u64());
+    action[0] = -action[0];
+    benchmark::DoNotOptimize(step);
+  }
+  set_rate(state, 1);
+}
+BENCHMARK(BM_PendulumStep);
+
+void BM_PendulumVecEnv(benchmark::State& state) {
+  VecEnv<Pendulum> envs(vec_envs, 1, static_cast<int>(state.range(0)));
+  envs.reset();
+  Matrix<double, 1, Dynamic> actions = Matrix<double, 1, Dynamic>::Constant(1, vec_envs, 0.3);
+  for (auto _ : state) {
+    envs.step(actions);
+    actions = -actions;
+    benchmark::DoNotOptimize(envs.rewards().data());
+  }
+  set_rate(state, vec_envs);
+}
+BENCHMARK(BM_PendulumVecEnv)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
+
+// The baseline: Bullet alone, two 5 ms substeps per "control step".
+void BM_BareBulletTwoSubsteps(benchmark::State& state) {
+  const auto d = env::bullet::crazyflie_quadswarm();
+  btDefaultCollisionConstructionInfo info;
+  info.m_defaultMaxPersistentManifoldPoolSize = 8;
+  info.m_defaultMaxCollisionAlgorithmPoolSize = 8;
+  btDefaultCollisionConfiguration collision(info);
+  btCollisionDispatcher dispatcher(&collision);
+  btSimpleBroadphase broadphase(4);
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld world(&dispatcher, &broadphase, &solver, &collision);
+  world.setGravity(btVector3(0, 0, -d.gravity));
+  world.getSolverInfo().m_numIterations = 4;
+  btStaticPlaneShape plane(btVector3(0, 0, 1), 0);
+  btRigidBody floor(btRigidBody::btRigidBodyConstructionInfo(0.0, nullptr, &plane));
+  btBoxShape box(btVector3(0.045, 0.045, 0.01));
+  box.setMargin(0.001);
+  btRigidBody body(btRigidBody::btRigidBodyConstructionInfo(
+      d.mass, nullptr, &box, btVector3(d.inertia.x(), d.inertia.y(), d.inertia.z())));
+  body.setActivationState(DISABLE_DEACTIVATION);
+  world.addRigidBody(&floor);
+  world.addRigidBody(&body);
+  btTransform start;
+  start.setIdentity();
+  start.setOrigin(btVector3(0, 0, 2));
+  body.setCenterOfMassTransform(start);
+  const btVector3 hover(0, 0, d.mass * d.gravity);
+  for (auto _ : state) {
+    for (int s = 0; s < Quadrotor::substeps; ++s) {
+      body.applyCentralForce(hover);
+      world.stepSimulation(Quadrotor::physics_dt, 0, Quadrotor::physics_dt);
+    }
+    benchmark::DoNotOptimize(body.getCenterOfMassPosition().z());
+  }
+  world.removeRigidBody(&body);
+  world.removeRigidBody(&floor);
+  set_rate(state, 1);
+}
+BENCHMARK(BM_BareBulletTwoSubsteps);
+
+void BM_QuadrotorStepFlying(benchmark::State& state) {
+  Quadrotor quad;
+  const HoverController controller(quad.config().dynamics);
+  std::uint64_t episode = 0;
+  Quadrotor::Observation obs = quad.reset(episode);
+  for (auto _ : state) {
+    auto step = quad.step(controller.action(obs));
+    obs = step.truncated || step.terminated ? quad.reset(++episode) : step.observation;
+    benchmark::DoNotOptimize(obs.data());
+  }
+  set_rate(state, 1);
+}
+BENCHMARK(BM_QuadrotorStepFlying);
+
+void BM_QuadrotorStepRandom(benchmark::State& state) {
+  Quadrotor quad;
+  core::Rng rng(4);
+  std::uint64_t episode = 0;
+  quad.reset(episode);
+  Quadrotor::Action action;
+  for (auto _ : state) {
+    for (int k = 0; k < 4; ++k) action[k] = rng.uniform(-1.0, 1.0);
+    auto step = quad.step(action);
+    if (step.truncated || step.terminated) quad.reset(++episode);
+    benchmark::DoNotOptimize(step.observation.data());
+  }
+  set_rate(state, 1);
+}
+BENCHMARK(BM_QuadrotorStepRandom);
+
+void BM_QuadrotorVecEnvFlying(benchmark::State& state) {
+  VecEnv<Quadrotor> envs(vec_envs, 1, static_cast<int>(state.range(0)));
+  const HoverController controller(envs.env(0).config().dynamics);
+  envs.reset();
+  Matrix<double, 4, Dynamic> actions(4, vec_envs);
+  for (auto _ : state) {
+    for (Index i = 0; i < vec_envs; ++i)
+      actions.col(i) = controller.action(envs.observations().col(i));
+    envs.step(actions);
+    benchmark::DoNotOptimize(envs.rewards().data());
+  }
+  set_rate(state, vec_envs);
+}
+BENCHMARK(BM_QuadrotorVecEnvFlying)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
+
+void BM_QuadrotorVecEnvRandom(benchmark::State& state) {
+  VecEnv<Quadrotor> envs(vec_envs, 1, static_cast<int>(state.range(0)));
+  envs.reset();
+  core::Rng rng(5);
+  Matrix<double, 4, Dynamic> actions(4, vec_envs);
+  for (auto _ : state) {
+    for (Index i = 0; i < actions.size(); ++i) actions(i) = rng.uniform(-1.0, 1.0);
+    envs.step(actions);
+    benchmark::DoNotOptimize(envs.rewards().data());
+  }
+  set_rate(state, vec_envs);
+}
+BENCHMARK(BM_QuadrotorVecEnvRandom)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
