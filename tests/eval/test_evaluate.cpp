@@ -112,6 +112,7 @@ TEST_CASE("evaluate_all is bitwise reproducible for any number of environments a
   env::VecEnv<Pendulum> large(10, 200, 2);  // other VecEnv seeds do not matter either
   const auto a = eval::evaluate_all(policy_of, policies.size(), small, norm, options);
   const auto b = eval::evaluate_all(policy_of, policies.size(), large, norm, options);
+  options.threads = 3;  // forward passes split three ways
   const auto again = eval::evaluate_all(policy_of, policies.size(), large, norm, options);
   options.seed = 22;
   const auto other_seed = eval::evaluate_all(policy_of, policies.size(), large, norm, options);
@@ -193,4 +194,17 @@ TEST_CASE("evaluate_all rejects mismatched policies and settings with a clear me
   const rl::RunningNorm<> wrong_norm(5);
   CHECK_THROWS_WITH(eval::evaluate_policy(zero_policy(), envs, wrong_norm, options),
                     Catch::Contains("size 5"));
+}
+
+TEST_CASE("tail_mean averages a field over the last steps of an episode", "[eval]") {
+  struct Info {
+    double distance = 0.0;
+  };
+  const std::vector<Info> infos = {{5.0}, {4.0}, {3.0}, {2.0}, {1.0}};
+  CHECK(eval::tail_mean(infos, 2, &Info::distance) == 1.5);
+  CHECK(eval::tail_mean(infos, 5, &Info::distance) == 3.0);
+  CHECK(eval::tail_mean(infos, 100, [](const Info& i) { return 2 * i.distance; }) == 6.0);
+  CHECK_THROWS_WITH(eval::tail_mean(std::vector<Info>{}, 2, &Info::distance),
+                    Catch::Contains("no infos"));
+  CHECK_THROWS_WITH(eval::tail_mean(infos, 0, &Info::distance), Catch::Contains("steps 0"));
 }

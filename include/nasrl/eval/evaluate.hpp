@@ -7,7 +7,8 @@
 // environments at once, so its forward pass is one batch of exactly `episodes` columns; a wave
 // fills the VecEnv with floor(n / episodes) policies (the remaining n mod episodes environments
 // idle) and lasts until its longest episode ends. Environments are stepped in parallel by the
-// VecEnv's threads; the forward passes run on the calling thread.
+// VecEnv's threads; the forward passes of a wave's policies are split over as many threads
+// (EvalOptions::threads), the calling thread and workers created once per call.
 //
 // Common start states. Episode k of every policy starts from the same state: environment j is
 // reset with episode_seed(seed, k) through VecEnv::env(j).reset, bypassing the VecEnv's own
@@ -17,12 +18,15 @@
 // evaluate on a VecEnv of its own.
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <map>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -48,6 +52,7 @@ struct EvalOptions {
   EvalMode mode = EvalMode::deterministic;
   Eigen::VectorXd log_std;  // stochastic mode: one entry per action dimension
   std::uint64_t seed = 0;   // start states (shared by all policies) and action noise
+  int threads = 0;          // for the forward passes; 0: as many as the VecEnv has
   // Called after each wave with the number of policies evaluated so far and the total.
   std::function<void(std::size_t done, std::size_t count)> progress;
 };
@@ -58,6 +63,19 @@ struct NoMetrics {};
 // The seed with which episode k of every policy resets its environment.
 inline std::uint64_t episode_seed(std::uint64_t seed, int episode) {
   return core::Rng(seed).split(0).split(static_cast<std::uint64_t>(episode)).next_u64();
+}
+
+// For metrics hooks: the mean of value(info) over the last `steps` infos of an episode (all of
+// them if it is shorter), e.g. the distance to the goal over the last 5 s of a quadrotor flight.
+template <class Info, class Value>
+double tail_mean(const std::vector<Info>& infos, std::size_t steps, Value&& value) {
+  core::require(!infos.empty(), "tail_mean: no infos, expected an episode of >= 1 step");
+  core::require(steps >= 1, "tail_mean: steps 0, expected >= 1");
+  const std::size_t first = infos.size() > steps ? infos.size() - steps : 0;
+  double sum = 0.0;
+  for (std::size_t t = first; t < infos.size(); ++t)
+    sum += static_cast<double>(std::invoke(value, infos[t]));
+  return sum / static_cast<double>(infos.size() - first);
 }
 
 namespace detail {
@@ -71,6 +89,70 @@ std::string arch_text(const Policy& policy) {
   }
   return text.empty() ? "linear" : text;
 }
+
+// Runs task(block) for block in [0, threads): block 0 on the calling thread, the others on
+// workers started in the constructor, so no thread is created per step. Workers sleep on an
+// atomic wait between runs. The first exception of a run is rethrown by run().
+class ForwardPool {
+ public:
+  explicit ForwardPool(int threads) : errors_(static_cast<std::size_t>(threads)) {
+    core::require(threads >= 1, "evaluate_all: threads ", threads, ", expected >= 1");
+    for (int block = 1; block < threads; ++block)
+      workers_.emplace_back([this, block] { work(block); });
+  }
+  ForwardPool(const ForwardPool&) = delete;
+  ForwardPool& operator=(const ForwardPool&) = delete;
+  ~ForwardPool() {
+    stopping_.store(true, std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_release);
+    generation_.notify_all();
+    for (auto& worker : workers_) worker.join();
+  }
+
+  [[nodiscard]] int threads() const { return static_cast<int>(errors_.size()); }
+
+  void run(const std::function<void(int)>& task) {
+    task_ = &task;
+    if (!workers_.empty()) {
+      pending_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
+      generation_.fetch_add(1, std::memory_order_release);
+      generation_.notify_all();
+    }
+    run_block(0);
+    for (int left = pending_.load(std::memory_order_acquire); left != 0;
+         left = pending_.load(std::memory_order_acquire))
+      pending_.wait(left, std::memory_order_acquire);
+    for (auto& error : errors_)
+      if (error) std::rethrow_exception(std::exchange(error, nullptr));
+  }
+
+ private:
+  void run_block(int block) {
+    try {
+      (*task_)(block);
+    } catch (...) {
+      errors_[static_cast<std::size_t>(block)] = std::current_exception();
+    }
+  }
+
+  void work(int block) {
+    std::uint32_t seen = 0;
+    for (;;) {
+      generation_.wait(seen, std::memory_order_acquire);
+      seen = generation_.load(std::memory_order_acquire);
+      if (stopping_.load(std::memory_order_relaxed)) return;
+      run_block(block);
+      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) pending_.notify_one();
+    }
+  }
+
+  const std::function<void(int)>* task_ = nullptr;
+  std::vector<std::exception_ptr> errors_;
+  std::atomic<std::uint32_t> generation_{0};
+  std::atomic<int> pending_{0};
+  std::atomic<bool> stopping_{false};
+  std::vector<std::thread> workers_;  // last member: started after, and joined before, the rest
+};
 
 }  // namespace detail
 
@@ -141,8 +223,36 @@ ResultTable evaluate_all(PolicyOfIndex&& policy_of_index, std::size_t count, env
   std::vector<Policy> policies;
   policies.reserve(static_cast<std::size_t>(policies_per_wave));
 
+  // Thread `block` computes the actions of a contiguous share of the wave's policies; each
+  // policy writes only its own columns, so the result does not depend on the split.
+  std::size_t wave = 0;  // policies in the current wave
+  detail::ForwardPool pool(options.threads > 0 ? options.threads : envs.threads());
+  const std::function<void(int)> forward_block = [&](int block) {
+    const std::size_t threads = static_cast<std::size_t>(pool.threads());
+    const std::size_t block_begin = wave * static_cast<std::size_t>(block) / threads;
+    const std::size_t block_end = wave * static_cast<std::size_t>(block + 1) / threads;
+    for (std::size_t p = block_begin; p < block_end; ++p) {
+      const Index begin = static_cast<Index>(p) * episodes;
+      // Always the policy's full block of columns (finished episodes included), so the forward
+      // pass, and its rounding, is the same whatever else runs.
+      const auto& mean = policies[p].forward(normalised.middleCols(begin, episodes));
+      for (Index e = 0; e < episodes; ++e) {
+        const Index j = begin + e;
+        const auto u = static_cast<std::size_t>(j);
+        if (!running[u]) {
+          actions.col(j).setZero();
+          continue;
+        }
+        for (Index k = 0; k < act_dim; ++k) {
+          actions(k, j) = static_cast<double>(mean(k, e));
+          if (stochastic) actions(k, j) += action_std[k] * noise[u].normal();
+        }
+      }
+    }
+  };
+
   for (std::size_t first = 0; first < count; first += static_cast<std::size_t>(policies_per_wave)) {
-    const std::size_t wave = std::min(count - first, static_cast<std::size_t>(policies_per_wave));
+    wave = std::min(count - first, static_cast<std::size_t>(policies_per_wave));
     policies.clear();
     for (std::size_t p = 0; p < wave; ++p) {
       const std::size_t index = first + p;
@@ -177,24 +287,7 @@ ResultTable evaluate_all(PolicyOfIndex&& policy_of_index, std::size_t count, env
     while (still_running > 0) {
       auto active_normalised = normalised.leftCols(active_columns);
       obs_norm.normalize(observations.leftCols(active_columns), active_normalised);
-      for (std::size_t p = 0; p < wave; ++p) {
-        const Index begin = static_cast<Index>(p) * episodes;
-        // Always the policy's full block of columns (finished episodes included), so the forward
-        // pass, and its rounding, is the same whatever else runs.
-        const auto& mean = policies[p].forward(normalised.middleCols(begin, episodes));
-        for (Index e = 0; e < episodes; ++e) {
-          const Index j = begin + e;
-          const auto u = static_cast<std::size_t>(j);
-          if (!running[u]) {
-            actions.col(j).setZero();
-            continue;
-          }
-          for (Index k = 0; k < act_dim; ++k) {
-            actions(k, j) = static_cast<double>(mean(k, e));
-            if (stochastic) actions(k, j) += action_std[k] * noise[u].normal();
-          }
-        }
-      }
+      pool.run(forward_block);
       envs.step(actions);
       const auto& rewards = envs.rewards();
       for (Index j = 0; j < active_columns; ++j) {
