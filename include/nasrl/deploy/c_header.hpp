@@ -6,9 +6,9 @@
 //   static inline void NAME_act(const float obs[NAME_OBS_DIM], float act[NAME_ACT_DIM]);
 //
 // that normalises the observation exactly as rl::RunningNorm does (including the clip), runs the
-// MLP (ReLU hidden layers, linear output) through two stack buffers of the widest layer, and
-// clips the actions to [-1, 1]. No include, no libm, no heap: it compiles with
-// `cc -std=c99 -Wall -Wextra -Werror`. Floats are printed with %.9g, which round-trips a float.
+// MLP (ReLU hidden layers, linear output) through (at most) two stack buffers of the widest layer,
+// and clips the actions to [-1, 1]. No include, no libm, no heap: it compiles with `cc -std=c99
+// -Wall -Wextra -Werror`. Floats are printed with %.9g, which round-trips a float.
 
 #include <algorithm>
 #include <cmath>
