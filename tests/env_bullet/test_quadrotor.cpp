@@ -438,3 +438,24 @@ TEST_CASE("the scripted controller flies every scenario without crashing", "[env
     }
   }
 }
+
+TEST_CASE("sensor noise perturbs the observation, never the state or the reward",
+          "[env][quadrotor]") {
+  QuadrotorConfig noisy = quiet_static();
+  noisy.sensor_noise = {.position = 0.01, .velocity = 0.02, .angular_velocity = 0.05};
+  Quadrotor clean_quad(quiet_static()), noisy_quad(noisy);
+  clean_quad.reset(21);
+  noisy_quad.reset(21);
+  double squared_error = 0.0;
+  const int steps = 400;
+  for (int t = 0; t < steps; ++t) {
+    const Action action = Action::Constant(0.06);
+    const auto a = clean_quad.step(action);
+    const auto b = noisy_quad.step(action);
+    REQUIRE(a.reward == b.reward);
+    REQUIRE(clean_quad.position() == noisy_quad.position());
+    REQUIRE(b.observation.segment<9>(6) == a.observation.segment<9>(6));  // rotation: no noise
+    squared_error += (b.observation.head<3>() - a.observation.head<3>()).squaredNorm();
+  }
+  CHECK(std::sqrt(squared_error / (3 * steps)) == Approx(0.01).epsilon(0.15));
+}

@@ -1,4 +1,8 @@
+#include <LinearMath/btAlignedAllocator.h>
+
+#include <atomic>
 #include <catch2/catch.hpp>
+#include <cstdlib>
 #include <nasrl/core/rng.hpp>
 #include <nasrl/env/bullet/quadrotor.hpp>
 #include <nasrl/env/vec_env.hpp>
@@ -10,6 +14,15 @@ using env::bullet::Quadrotor;
 using env::bullet::QuadrotorConfig;
 
 namespace {
+
+std::atomic<long> bullet_allocations{0};
+void* counting_bullet_alloc(std::size_t size) {
+  ++bullet_allocations;
+  return std::malloc(size);
+}
+void forwarding_bullet_free(void* p) {
+  std::free(p);
+}
 
 struct QuadRollout {
   std::vector<Matrix<double, Quadrotor::obs_dim, Dynamic>> observations;
@@ -87,4 +100,33 @@ TEST_CASE("VecEnv auto-resets a quadrotor whose physics diverged", "[env][quadro
     REQUIRE_FALSE(envs.terminated()[2]);
   }
   CHECK(envs.observations().allFinite());
+}
+
+TEST_CASE("stepping quadrotors allocates nothing in Bullet, crashes and resets included",
+          "[env][quadrotor][vec_env][alloc]") {
+  // Bullet's default allocator is malloc/free too, so blocks may cross the switch.
+  btAlignedAllocSetCustom(counting_bullet_alloc, forwarding_bullet_free);
+  QuadrotorConfig config;
+  config.episode_seconds = 1.0;
+  VecEnv<Quadrotor> envs(4, 3, 2, config);
+  envs.reset();
+  core::Rng policy(9);
+  Matrix<double, 4, Dynamic> actions(4, 4);
+  auto run = [&](int steps) {
+    for (int t = 0; t < steps; ++t) {
+      for (Index i = 0; i < actions.size(); ++i) actions(i) = policy.uniform(-1, 1);
+      envs.step(actions);
+    }
+  };
+  run(150);  // warm-up: first contacts, first auto-reset
+  const long before = bullet_allocations.load();
+  run(400);
+  const long allocations = bullet_allocations.load() - before;
+  btAlignedAllocSetCustom(nullptr, nullptr);
+  const auto episodes = envs.take_finished_episodes();
+  CHECK(allocations == 0);
+  CHECK(episodes.size() == 20);  // 550 steps: 5 episodes of 100 steps per env
+  bool any_crash = false;
+  for (const auto& e : episodes) any_crash = any_crash || e.final_info.crashed;
+  CHECK(any_crash);  // the floor contacts were exercised
 }

@@ -342,6 +342,12 @@ class Quadrotor {
       body->setRestitution(0.0);
       world->addRigidBody(floor.get());
       world->addRigidBody(body.get());
+      // Rest the box flat on the floor for a moment: a full box-plane manifold (four contacts)
+      // grows Bullet's solver arrays to their final size here, not at some later crash.
+      btTransform resting = btTransform::getIdentity();
+      resting.setOrigin(btVector3(0, 0, d.collision_half_extents.z()));
+      body->setCenterOfMassTransform(resting);
+      for (int s = 0; s < warm_up_substeps; ++s) world->stepSimulation(physics_dt, 0, physics_dt);
     }
     ~Physics() {
       world->removeRigidBody(body.get());
@@ -349,6 +355,8 @@ class Quadrotor {
     }
     Physics(const Physics&) = delete;
     Physics& operator=(const Physics&) = delete;
+
+    static constexpr int warm_up_substeps = 20;
 
     // Two bodies need a handful of manifolds and algorithms, not Bullet's default pools of 4096
     // (megabytes per environment).
