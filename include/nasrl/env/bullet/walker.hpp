@@ -1,0 +1,629 @@
+#pragma once
+// bullet::Walker: Gym BipedalWalker (design.md §9) rebuilt as a planar Bullet btMultiBody, with
+// the 14 non-lidar observations that seed 003 feeds its policies.
+//
+// Body: a fixed world base, then prismatic x -> prismatic z -> revolute pitch (the hull, pivoting
+// about its centre of mass), then per leg hip -> thigh -> knee -> shin, all revolute about -y so
+// that angles are positive counter-clockwise in the x-z plane as Box2D's are in x-y. Sizes follow
+// BipedalWalker in meters (SCALE = 30 px/m); Box2D densities are per area, so masses are
+// density x area and the pitch inertia is Box2D's polar moment; the collision shapes are extruded
+// to `body_depth` in y, which changes neither.
+//
+// Control at 50 Hz (BipedalWalker's FPS) over `physics_substeps` Bullet steps. Each joint motor
+// is a btMultiBodyJointMotor with velocity target speed * sign(a) (hip 4, knee 6 rad/s) and an
+// impulse cap of 80 |a| dt, i.e. Box2D's motorSpeed / maxMotorTorque pair.
+//
+// Joint limits are constraints (a speculative btMultiBodyJointLimitConstraint, see below); the
+// ground is a btHeightfieldTerrainShape of BipedalWalker's smooth terrain with a 1 cm skin. A fall
+// (hull touching the ground, or x < 0) gives -100 and ends the episode; passing the finish line
+// ends it without penalty; 1600 steps truncate it. reset(seed) rebuilds the Bullet world, so an
+// episode depends only on its seed and actions, and a diverged world is never reused.
+//
+// Deliberate differences from BipedalWalker: the episode starts with the legs inside their limits
+// (knees at -0.1 rad) and the feet on the ground, where Box2D starts the knees at 0 and the feet
+// inside the ground and lets its solver push them out; reset() does not take BipedalWalker's
+// extra zero-action step (its random push on the hull acts during the first step instead); the
+// gravity is Box2D's default 10 m/s^2, which BipedalWalker keeps.
+
+#include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "nasrl/core/error.hpp"
+#include "nasrl/core/rng.hpp"
+#include "nasrl/core/types.hpp"
+#include "nasrl/env/bullet/walker_terrain.hpp"
+#include "nasrl/env/env.hpp"
+
+namespace nasrl::env::bullet {
+
+struct WalkerConfig {
+  int physics_substeps = 4;      // Bullet steps per 50 Hz control step (200 Hz physics)
+  int solver_iterations = 10;    // Bullet's default; Featherstone keeps the joints exact anyway
+  double gravity = 10.0;         // m/s^2, Box2D's default world gravity
+  double ground_friction = 2.5;  // BipedalWalker FRICTION, on the terrain
+  double leg_friction = 0.2;     // Box2D's default fixture friction, which the legs keep
+  double hull_friction = 0.1;
+  // Pairs combine as Box2D does, sqrt(f_ground * f_body) (about 0.71 for a foot).
+  double terrain_roughness = 1.0;  // 1: BipedalWalker's terrain; 0: flat ground
+  double initial_push = 5.0;       // N; BipedalWalker INITIAL_RANDOM: push on the hull ~ U(-5, 5)
+  int max_episode_steps = 1600;
+};
+
+struct WalkerInfo {
+  bool fell = false;              // the hull touched the ground or walked off the start (x < 0)
+  bool physics_diverged = false;  // the Bullet state became non-finite: terminated, zero obs
+  double x_distance = 0.0;        // hull x minus its x at reset (m)
+  std::array<double, 4> joint_torques{};  // mean motor torque over the step (N m), action order
+};
+
+// Where the walker is, for tests, plots and trajectory logs (not part of the observation).
+struct WalkerPose {
+  double hull_x = 0.0;  // the hull's Box2D body origin (m), the point BipedalWalker rewards
+  double hull_z = 0.0;
+  double hull_angle = 0.0;  // rad, positive nose up
+  double hull_vx = 0.0;     // velocity of the hull's centre of mass (m/s)
+  double hull_vz = 0.0;
+  double hull_angular_velocity = 0.0;    // rad/s
+  std::array<double, 4> joint_angles{};  // hip A, knee A, hip B, knee B (rad)
+  std::array<double, 4> joint_speeds{};  // rad/s
+};
+
+namespace detail {
+
+// BipedalWalker's dimensions (px) and constants, converted to meters where they are lengths.
+struct BipedalWalkerSpec {
+  static constexpr double scale = WalkerTerrain::scale;
+  static constexpr double fps = 50.0;
+  static constexpr double viewport_w = 600.0;
+  static constexpr double viewport_h = 400.0;
+  static constexpr double motors_torque = 80.0;
+  static constexpr double speed_hip = 4.0;
+  static constexpr double speed_knee = 6.0;
+  static constexpr std::array<std::array<double, 2>, 5> hull_polygon_px{
+      {{-30, 9}, {6, 9}, {34, 1}, {34, -8}, {-30, -8}}};
+  static constexpr double hull_density = 5.0;  // kg/m^2
+  static constexpr double leg_density = 1.0;
+  static constexpr double leg_down = -8.0 / scale;  // hip anchor below the hull origin
+  static constexpr double leg_w = 8.0 / scale;
+  static constexpr double leg_h = 34.0 / scale;
+  static constexpr double shin_w = 0.8 * leg_w;
+  static constexpr double hip_lower = -0.8, hip_upper = 1.1;
+  static constexpr double knee_lower = -1.6, knee_upper = -0.1;
+  static constexpr double initial_hip = 0.05;  // legs start at -0.05 (A) and +0.05 (B) rad
+  static constexpr double start_x = WalkerTerrain::step * WalkerTerrain::start_pad / 2.0;
+  static constexpr double body_depth = 0.2;     // m, extrusion of the planar shapes in y
+  static constexpr double terrain_depth = 1.0;  // m
+  // Bullet collision margins (m), in the role of Box2D's 1 cm polygon skin: inside the leg boxes,
+  // around the hull polygon and on top of the ground, where the feet rest.
+  static constexpr double shape_margin = 0.01;
+  static constexpr double terrain_margin = 0.01;
+  static constexpr double touch_distance = 0.005;  // m between skins that counts as contact
+};
+
+// Area, centroid and second moments about the centroid of the hull polygon, by the shoelace
+// formulas.
+struct PolygonMoments {
+  double area = 0.0, cx = 0.0, cz = 0.0;
+  double ixx = 0.0, izz = 0.0;  // integral of z^2 and of x^2 over the area, about the centroid
+};
+
+inline PolygonMoments hull_polygon_moments() {
+  using Spec = BipedalWalkerSpec;
+  PolygonMoments m;
+  double sx = 0.0, sz = 0.0, sxx = 0.0, szz = 0.0;
+  const auto& p = Spec::hull_polygon_px;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double x0 = p[i][0] / Spec::scale, z0 = p[i][1] / Spec::scale;
+    const double x1 = p[(i + 1) % p.size()][0] / Spec::scale;
+    const double z1 = p[(i + 1) % p.size()][1] / Spec::scale;
+    const double cross = x0 * z1 - x1 * z0;
+    m.area += cross / 2.0;
+    sx += (x0 + x1) * cross / 6.0;
+    sz += (z0 + z1) * cross / 6.0;
+    sxx += (x0 * x0 + x0 * x1 + x1 * x1) * cross / 12.0;
+    szz += (z0 * z0 + z0 * z1 + z1 * z1) * cross / 12.0;
+  }
+  if (m.area < 0.0) {  // clockwise vertices: every sum above has the opposite sign
+    m.area = -m.area;
+    sx = -sx, sz = -sz, sxx = -sxx, szz = -szz;
+  }
+  m.cx = sx / m.area;
+  m.cz = sz / m.area;
+  m.izz = sxx - m.area * m.cx * m.cx;
+  m.ixx = szz - m.area * m.cz * m.cz;
+  return m;
+}
+
+// Link indices of the multibody.
+enum WalkerLink : int { slider_x = 0, slider_z, hull, thigh_a, shin_a, thigh_b, shin_b, count };
+
+// Collision filter groups: the body collides with the ground only, as in BipedalWalker.
+inline constexpr int ground_group = 1;
+inline constexpr int body_group = 2;
+
+// btMultiBodyJointLimitConstraint adds its rows only once a limit is already violated, so a
+// joint that reaches its limit during a step (a foot landing on a straight knee) overshoots by up
+// to v dt first. This one also adds a row when the joint may reach the limit within the step,
+// speculative as Box2D's limits are: the joint may close at most the remaining gap; a violation
+// is pushed out with Bullet's Baumgarte factor, as the base class does.
+class SpeculativeJointLimit final : public btMultiBodyJointLimitConstraint {
+ public:
+  static constexpr double reach_margin = 0.05;  // rad beyond v dt within which a row is added
+
+  using btMultiBodyJointLimitConstraint::btMultiBodyJointLimitConstraint;
+
+  void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
+                            const btContactSolverInfo& info) override {
+    if (m_numDofsFinalized != m_jacSizeBoth) finalizeMultiDof();
+    const double q = m_bodyA->getJointPos(m_linkA);
+    const double qdot = m_bodyA->getJointVel(m_linkA);
+    const double dt = info.m_timeStep;
+    setPosition(0, q - m_lowerBound);
+    setPosition(1, m_upperBound - q);
+    const btMultibodyLink& link = m_bodyA->getLink(m_linkA);
+    const btVector3 axis =
+        quatRotate(link.m_cachedWorldTransform.getRotation(), link.m_axes[0].m_topVec);
+    for (int row = 0; row < 2; ++row) {
+      const double gap = getPosition(row);
+      const double closing_speed = row == 0 ? -qdot : qdot;
+      if (gap > std::fmax(closing_speed, 0.0) * dt + reach_margin) continue;
+      btMultiBodySolverConstraint& constraint = rows.expandNonInitializing();
+      constraint.m_orgConstraint = this;
+      constraint.m_orgDofIndex = row;
+      constraint.m_multiBodyA = m_bodyA;
+      constraint.m_multiBodyB = m_bodyB;
+      const btVector3 none(0, 0, 0);
+      const double relative_velocity =
+          fillMultiBodyConstraint(constraint, data, jacobianA(row), jacobianB(row), none, none,
+                                  none, none, 0.0, info, 0.0, m_maxAppliedImpulse);
+      const double direction = row == 0 ? 1.0 : -1.0;
+      constraint.m_contactNormal1.setZero();
+      constraint.m_contactNormal2.setZero();
+      constraint.m_relpos1CrossNormal = direction * axis;
+      constraint.m_relpos2CrossNormal = -direction * axis;
+      const double target_velocity = gap >= 0.0 ? -gap / dt : -gap * info.m_erp / dt;
+      constraint.m_rhs = (target_velocity - relative_velocity) * constraint.m_jacDiagABInv;
+      constraint.m_rhsPenetration = 0.0;
+    }
+  }
+};
+
+// One episode's Bullet world. Members are declared so that their reverse order tears the world
+// down before the objects it references; the Walker rebuilds it on every reset, which makes an
+// episode's trajectory depend on its seed only (no broadphase or warm-start history).
+struct WalkerWorld {
+  WalkerWorld(const WalkerConfig& config, btCollisionConfiguration& collision_configuration,
+              btCollisionShape& hull_shape, btCollisionShape& thigh_shape,
+              btCollisionShape& shin_shape, const WalkerTerrain& terrain);
+  WalkerWorld(const WalkerWorld&) = delete;
+  WalkerWorld& operator=(const WalkerWorld&) = delete;
+  ~WalkerWorld();
+
+  btCollisionDispatcher dispatcher;
+  btDbvtBroadphase broadphase;
+  btMultiBodyConstraintSolver solver;
+  std::vector<double> terrain_grid;  // two identical rows of heights, the heightfield's data
+  std::unique_ptr<btHeightfieldTerrainShape> terrain_shape;
+  btCollisionObject terrain_object;
+  std::unique_ptr<btMultiBody> body;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;  // hull, thigh/shin A, B
+  std::array<std::unique_ptr<btMultiBodyJointMotor>, 4> motors;
+  std::array<std::unique_ptr<SpeculativeJointLimit>, 4> limits;
+  btMultiBodyDynamicsWorld world;
+};
+
+inline constexpr std::array<int, 4> motor_links{thigh_a, shin_a, thigh_b, shin_b};
+
+inline WalkerWorld::WalkerWorld(const WalkerConfig& config,
+                                btCollisionConfiguration& collision_configuration,
+                                btCollisionShape& hull_shape, btCollisionShape& thigh_shape,
+                                btCollisionShape& shin_shape, const WalkerTerrain& terrain)
+    : dispatcher(&collision_configuration),
+      world(&dispatcher, &broadphase, &solver, &collision_configuration) {
+  using Spec = BipedalWalkerSpec;
+  world.setGravity(btVector3(0, 0, -config.gravity));
+  world.getSolverInfo().m_numIterations = config.solver_iterations;
+  // Bullet's split impulse drops the position correction of joint limits that are violated by
+  // more than its threshold (multibody constraints have no split pass): plain Baumgarte instead.
+  world.getSolverInfo().m_splitImpulse = false;
+
+  // Ground: a heightfield two rows deep in y; Bullet centres it on its bounding box.
+  const int columns = WalkerTerrain::point_count;
+  terrain_grid.resize(2 * static_cast<std::size_t>(columns));
+  for (int row = 0; row < 2; ++row)
+    for (int i = 0; i < columns; ++i)
+      terrain_grid[static_cast<std::size_t>(row * columns + i)] =
+          terrain.heights[static_cast<std::size_t>(i)];
+  const double low = terrain.min_height() - 0.1, high = terrain.max_height() + 0.1;
+  terrain_shape = std::make_unique<btHeightfieldTerrainShape>(columns, 2, terrain_grid.data(), low,
+                                                              high, 2, false);
+  terrain_shape->setLocalScaling(btVector3(WalkerTerrain::step, Spec::terrain_depth, 1.0));
+  terrain_shape->setMargin(Spec::terrain_margin);
+  btTransform terrain_pose;
+  terrain_pose.setIdentity();
+  terrain_pose.setOrigin(btVector3(terrain.length() / 2.0, 0.0, (low + high) / 2.0));
+  terrain_object.setCollisionShape(terrain_shape.get());
+  terrain_object.setWorldTransform(terrain_pose);
+  terrain_object.setFriction(1.0);  // the pair frictions live on the body colliders
+  terrain_object.setRestitution(0.0);
+  world.addCollisionObject(&terrain_object, ground_group, body_group);
+
+  // Masses and inertias: Box2D's planar ones (density x area, polar moment) about the pitch axis.
+  const PolygonMoments hull_moments = hull_polygon_moments();
+  const double hull_mass = Spec::hull_density * hull_moments.area;
+  const double depth2 = Spec::body_depth * Spec::body_depth;
+  const btVector3 hull_inertia(
+      hull_mass * (hull_moments.ixx / hull_moments.area + depth2 / 12.0),
+      hull_mass * (hull_moments.ixx + hull_moments.izz) / hull_moments.area,
+      hull_mass * (hull_moments.izz / hull_moments.area + depth2 / 12.0));
+  const auto box_inertia = [&](double mass, double width, double height) {
+    return btVector3(mass * (depth2 + height * height) / 12.0,
+                     mass * (width * width + height * height) / 12.0,
+                     mass * (width * width + depth2) / 12.0);
+  };
+  const double thigh_mass = Spec::leg_density * Spec::leg_w * Spec::leg_h;
+  const double shin_mass = Spec::leg_density * Spec::shin_w * Spec::leg_h;
+  const btVector3 thigh_inertia = box_inertia(thigh_mass, Spec::leg_w, Spec::leg_h);
+  const btVector3 shin_inertia = box_inertia(shin_mass, Spec::shin_w, Spec::leg_h);
+
+  const btVector3 zero(0, 0, 0);
+  const btVector3 pitch_axis(0, -1, 0);
+  const btQuaternion aligned = btQuaternion::getIdentity();
+  const btVector3 hip_offset(-hull_moments.cx, 0.0, Spec::leg_down - hull_moments.cz);
+  const btVector3 half_leg_down(0, 0, -Spec::leg_h / 2.0);
+  body = std::make_unique<btMultiBody>(count, 0.0, zero, true, false);
+  // The two sliders are massless: the articulated inertia of what hangs below them carries them.
+  body->setupPrismatic(slider_x, 0.0, zero, -1, aligned, btVector3(1, 0, 0), zero, zero, true);
+  body->setupPrismatic(slider_z, 0.0, zero, slider_x, aligned, btVector3(0, 0, 1), zero, zero,
+                       true);
+  body->setupRevolute(hull, hull_mass, hull_inertia, slider_z, aligned, pitch_axis, zero, zero,
+                      true);
+  for (const auto [thigh, shin] :
+       {std::array{int{thigh_a}, int{shin_a}}, std::array{int{thigh_b}, int{shin_b}}}) {
+    body->setupRevolute(thigh, thigh_mass, thigh_inertia, hull, aligned, pitch_axis, hip_offset,
+                        half_leg_down, true);
+    body->setupRevolute(shin, shin_mass, shin_inertia, thigh, aligned, pitch_axis, half_leg_down,
+                        half_leg_down, true);
+  }
+  body->finalizeMultiDof();
+  body->setLinearDamping(0.0);  // Bullet's default 0.04 has no counterpart in Box2D
+  body->setAngularDamping(0.0);
+  body->setHasSelfCollision(false);
+
+  // Initial pose: hull level, legs at +-0.05 rad, knees at their upper limit, feet on the start
+  // pad.
+  const std::array<double, 4> joints{-Spec::initial_hip, Spec::knee_upper, Spec::initial_hip,
+                                     Spec::knee_upper};
+  double lowest_foot = 0.0;  // relative to the hull origin
+  for (int leg = 0; leg < 2; ++leg) {
+    const double thigh_angle = joints[static_cast<std::size_t>(2 * leg)];
+    const double shin_angle = thigh_angle + joints[static_cast<std::size_t>(2 * leg + 1)];
+    const double knee_z = Spec::leg_down - Spec::leg_h * std::cos(thigh_angle);
+    for (const double side : {-0.5, 0.5}) {
+      const double corner_z =
+          knee_z + side * Spec::shin_w * std::sin(shin_angle) - Spec::leg_h * std::cos(shin_angle);
+      lowest_foot = std::fmin(lowest_foot, corner_z);
+    }
+  }
+  // Bullet only looks for contacts within the ground's skin: sink the lowest corner 2 mm into it,
+  // so that both feet, whose lowest corners differ by a millimetre, start in contact.
+  const double origin_z =
+      terrain.height_at(Spec::start_x) + Spec::terrain_margin - 0.002 - lowest_foot;
+  body->setJointPos(slider_x, Spec::start_x + hull_moments.cx);
+  body->setJointPos(slider_z, origin_z + hull_moments.cz);
+  body->setJointPos(hull, 0.0);
+  for (std::size_t j = 0; j < motor_links.size(); ++j) body->setJointPos(motor_links[j], joints[j]);
+
+  const auto add_collider = [&](int link, btCollisionShape& shape, double friction) {
+    auto collider = std::make_unique<btMultiBodyLinkCollider>(body.get(), link);
+    collider->setCollisionShape(&shape);
+    collider->setFriction(friction);
+    collider->setRestitution(0.0);
+    body->getLink(link).m_collider = collider.get();
+    colliders.push_back(std::move(collider));
+  };
+  const double hull_pair_friction = std::sqrt(config.ground_friction * config.hull_friction);
+  const double leg_pair_friction = std::sqrt(config.ground_friction * config.leg_friction);
+  add_collider(hull, hull_shape, hull_pair_friction);
+  add_collider(thigh_a, thigh_shape, leg_pair_friction);
+  add_collider(shin_a, shin_shape, leg_pair_friction);
+  add_collider(thigh_b, thigh_shape, leg_pair_friction);
+  add_collider(shin_b, shin_shape, leg_pair_friction);
+  btAlignedObjectArray<btQuaternion> world_to_local;
+  btAlignedObjectArray<btVector3> local_origin;
+  body->forwardKinematics(world_to_local, local_origin);
+  body->updateCollisionObjectWorldTransforms(world_to_local, local_origin);
+
+  world.addMultiBody(body.get());
+  for (auto& collider : colliders)
+    world.addCollisionObject(collider.get(), body_group, ground_group);
+  const std::array<double, 4> lower{Spec::hip_lower, Spec::knee_lower, Spec::hip_lower,
+                                    Spec::knee_lower};
+  const std::array<double, 4> upper{Spec::hip_upper, Spec::knee_upper, Spec::hip_upper,
+                                    Spec::knee_upper};
+  for (std::size_t j = 0; j < motor_links.size(); ++j) {
+    motors[j] = std::make_unique<btMultiBodyJointMotor>(body.get(), motor_links[j], 0.0, 0.0);
+    limits[j] =
+        std::make_unique<SpeculativeJointLimit>(body.get(), motor_links[j], lower[j], upper[j]);
+    world.addMultiBodyConstraint(motors[j].get());
+    world.addMultiBodyConstraint(limits[j].get());
+  }
+  // Fill the contact manifolds so that the first observation already reports the feet down.
+  world.performDiscreteCollisionDetection();
+}
+
+inline WalkerWorld::~WalkerWorld() {
+  for (std::size_t j = 0; j < motors.size(); ++j) {
+    world.removeMultiBodyConstraint(limits[j].get());
+    world.removeMultiBodyConstraint(motors[j].get());
+  }
+  for (auto& collider : colliders) world.removeCollisionObject(collider.get());
+  world.removeMultiBody(body.get());
+  world.removeCollisionObject(&terrain_object);
+}
+
+// Everything Bullet the walker owns; one allocation so that the Walker stays cheaply movable.
+struct WalkerPhysics {
+  WalkerPhysics()
+      : collision_configuration(small_pools()),
+        hull_shape(),
+        thigh_shape(thigh_half()),
+        shin_shape(shin_half()) {
+    using Spec = BipedalWalkerSpec;
+    const PolygonMoments moments = hull_polygon_moments();
+    for (const double y : {-Spec::body_depth / 2.0, Spec::body_depth / 2.0})
+      for (const auto& p : Spec::hull_polygon_px)
+        hull_shape.addPoint(
+            btVector3(p[0] / Spec::scale - moments.cx, y, p[1] / Spec::scale - moments.cz), false);
+    hull_shape.recalcLocalAabb();
+    hull_shape.setMargin(Spec::shape_margin);   // added outside the polygon
+    thigh_shape.setMargin(Spec::shape_margin);  // taken from inside the boxes
+    shin_shape.setMargin(Spec::shape_margin);
+  }
+
+  static btDefaultCollisionConstructionInfo small_pools() {
+    // Bullet's default pools (4096 manifolds and algorithms, megabytes) are sized for big
+    // scenes; the walker has five body-ground pairs, and VecEnv keeps hundreds of walkers.
+    btDefaultCollisionConstructionInfo info;
+    info.m_defaultMaxPersistentManifoldPoolSize = 32;
+    info.m_defaultMaxCollisionAlgorithmPoolSize = 32;
+    return info;
+  }
+  static btVector3 thigh_half() {
+    using Spec = BipedalWalkerSpec;
+    return btVector3(Spec::leg_w / 2.0, Spec::body_depth / 2.0, Spec::leg_h / 2.0);
+  }
+  static btVector3 shin_half() {
+    using Spec = BipedalWalkerSpec;
+    return btVector3(Spec::shin_w / 2.0, Spec::body_depth / 2.0, Spec::leg_h / 2.0);
+  }
+
+  btDefaultCollisionConfiguration collision_configuration;
+  btConvexHullShape hull_shape;
+  btBoxShape thigh_shape;
+  btBoxShape shin_shape;
+  std::unique_ptr<WalkerWorld> episode;
+};
+
+}  // namespace detail
+
+class Walker {
+ public:
+  using Config = WalkerConfig;
+  using Info = WalkerInfo;
+  static constexpr int obs_dim = 14;
+  static constexpr int act_dim = 4;
+  using Observation = Vector<double, obs_dim>;
+  using Action = Vector<double, act_dim>;
+  using Spec = detail::BipedalWalkerSpec;
+
+  explicit Walker(const WalkerConfig& config = {});
+
+  Observation reset(std::uint64_t seed);
+  Step<obs_dim, WalkerInfo> step(const Action& action);
+  int max_episode_steps() const { return config_.max_episode_steps; }
+
+  const WalkerConfig& config() const { return config_; }
+  const WalkerTerrain& terrain() const { return terrain_; }
+  WalkerPose pose() const;  // requires reset()
+  int elapsed_steps() const { return steps_; }
+
+ private:
+  enum ContactBits : unsigned { hull_contact = 1, shin_a_contact = 2, shin_b_contact = 4 };
+  unsigned ground_contacts() const;
+  bool state_is_finite() const;
+  Observation observe(unsigned contacts) const;
+  double shaping(const WalkerPose& pose) const {
+    return 130.0 * pose.hull_x / Spec::scale - 5.0 * std::fabs(pose.hull_angle);
+  }
+
+  WalkerConfig config_;
+  std::unique_ptr<detail::WalkerPhysics> physics_;
+  WalkerTerrain terrain_;
+  double initial_push_ = 0.0;
+  double start_x_ = 0.0;
+  double previous_shaping_ = 0.0;
+  int steps_ = 0;
+  bool episode_running_ = false;
+};
+
+inline Walker::Walker(const WalkerConfig& config)
+    : config_(config), physics_(std::make_unique<detail::WalkerPhysics>()) {
+  const auto finite_nonnegative = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  core::require(config.physics_substeps >= 1 && config.physics_substeps <= 100,
+                "Walker: physics_substeps = ", config.physics_substeps, ", expected 1..100");
+  core::require(config.solver_iterations >= 1,
+                "Walker: solver_iterations = ", config.solver_iterations, ", expected >= 1");
+  core::require(finite_nonnegative(config.gravity), "Walker: gravity = ", config.gravity,
+                ", expected a finite value >= 0");
+  core::require(finite_nonnegative(config.ground_friction) &&
+                    finite_nonnegative(config.leg_friction) &&
+                    finite_nonnegative(config.hull_friction),
+                "Walker: frictions (ground ", config.ground_friction, ", leg ", config.leg_friction,
+                ", hull ", config.hull_friction, "), expected finite values >= 0");
+  core::require(finite_nonnegative(config.terrain_roughness),
+                "Walker: terrain_roughness = ", config.terrain_roughness,
+                ", expected a finite value >= 0");
+  core::require(finite_nonnegative(config.initial_push),
+                "Walker: initial_push = ", config.initial_push, ", expected a finite value >= 0");
+  core::require(config.max_episode_steps >= 1,
+                "Walker: max_episode_steps = ", config.max_episode_steps, ", expected >= 1");
+}
+
+inline Walker::Observation Walker::reset(std::uint64_t seed) {
+  const core::Rng rng(seed);
+  core::Rng terrain_rng = rng.split(0);
+  core::Rng push_rng = rng.split(1);
+  terrain_ = make_walker_terrain(terrain_rng, config_.terrain_roughness);
+  initial_push_ = push_rng.uniform(-config_.initial_push, config_.initial_push);
+  physics_->episode.reset();  // the old world goes before the new one takes the pools
+  physics_->episode = std::make_unique<detail::WalkerWorld>(
+      config_, physics_->collision_configuration, physics_->hull_shape, physics_->thigh_shape,
+      physics_->shin_shape, terrain_);
+  const WalkerPose start = pose();
+  start_x_ = start.hull_x;
+  previous_shaping_ = shaping(start);
+  steps_ = 0;
+  episode_running_ = true;
+  return observe(ground_contacts());
+}
+
+inline Step<Walker::obs_dim, WalkerInfo> Walker::step(const Action& action) {
+  core::require(episode_running_, "Walker::step: the episode ",
+                physics_->episode ? "has ended" : "has not started",
+                ", expected reset(seed) before step()");
+  const Action a = checked_clipped_action<act_dim>(action, "Walker");
+  detail::WalkerWorld& sim = *physics_->episode;
+  const double dt = 1.0 / Spec::fps / config_.physics_substeps;
+  for (std::size_t j = 0; j < 4; ++j) {
+    const double speed = (j % 2 == 0) ? Spec::speed_hip : Spec::speed_knee;
+    const double direction = static_cast<double>((a[Index(j)] > 0) - (a[Index(j)] < 0));
+    sim.motors[j]->setVelocityTarget(speed * direction);
+    sim.motors[j]->setMaxAppliedImpulse(Spec::motors_torque * std::fabs(a[Index(j)]) * dt);
+  }
+
+  Step<obs_dim, WalkerInfo> result;
+  bool hull_touched = false;
+  for (int s = 0; s < config_.physics_substeps; ++s) {
+    if (steps_ == 0) sim.body->addLinkForce(detail::hull, btVector3(initial_push_, 0, 0));
+    sim.world.stepSimulation(dt, 0);
+    if (!state_is_finite()) {
+      // Stop before Bullet touches the non-finite state again; reset() rebuilds the world.
+      result.observation.setZero();
+      result.terminated = true;
+      result.info.physics_diverged = true;
+      episode_running_ = false;
+      ++steps_;
+      return result;
+    }
+    for (std::size_t j = 0; j < 4; ++j)
+      result.info.joint_torques[j] +=
+          sim.motors[j]->getAppliedImpulse(0) / dt / config_.physics_substeps;
+    hull_touched = hull_touched || (ground_contacts() & hull_contact) != 0;
+  }
+  ++steps_;
+
+  const WalkerPose now = pose();
+  result.observation = observe(ground_contacts());
+  const double shaped = shaping(now);
+  result.reward = shaped - previous_shaping_ - 0.00035 * Spec::motors_torque * a.cwiseAbs().sum();
+  previous_shaping_ = shaped;
+  result.info.x_distance = now.hull_x - start_x_;
+  if (hull_touched || now.hull_x < 0.0) {
+    result.reward = -100.0;
+    result.terminated = true;
+    result.info.fell = true;
+  }
+  // BipedalWalker ends the episode without penalty near the end of the terrain.
+  const double finish_x = (WalkerTerrain::point_count - WalkerTerrain::grass) * WalkerTerrain::step;
+  if (now.hull_x > finish_x) result.terminated = true;
+  result.truncated = !result.terminated && steps_ >= config_.max_episode_steps;
+  episode_running_ = !result.terminated && !result.truncated;
+  return result;
+}
+
+inline WalkerPose Walker::pose() const {
+  core::require(physics_->episode != nullptr,
+                "Walker::pose: no episode, expected reset(seed) first");
+  const btMultiBody& body = *physics_->episode->body;
+  static const detail::PolygonMoments hull_moments = detail::hull_polygon_moments();
+  WalkerPose pose;
+  pose.hull_angle = body.getJointPos(detail::hull);
+  const double c = std::cos(pose.hull_angle), s = std::sin(pose.hull_angle);
+  pose.hull_x = body.getJointPos(detail::slider_x) - (c * hull_moments.cx - s * hull_moments.cz);
+  pose.hull_z = body.getJointPos(detail::slider_z) - (s * hull_moments.cx + c * hull_moments.cz);
+  pose.hull_vx = body.getJointVel(detail::slider_x);
+  pose.hull_vz = body.getJointVel(detail::slider_z);
+  pose.hull_angular_velocity = body.getJointVel(detail::hull);
+  for (std::size_t j = 0; j < 4; ++j) {
+    pose.joint_angles[j] = body.getJointPos(detail::motor_links[j]);
+    pose.joint_speeds[j] = body.getJointVel(detail::motor_links[j]);
+  }
+  return pose;
+}
+
+inline unsigned Walker::ground_contacts() const {
+  // Touching: a manifold point whose skins are less than touch_distance apart.
+  const detail::WalkerWorld& sim = *physics_->episode;
+  unsigned contacts = 0;
+  const int manifolds = sim.dispatcher.getNumManifolds();
+  for (int m = 0; m < manifolds; ++m) {
+    const btPersistentManifold* manifold = sim.dispatcher.getManifoldByIndexInternal(m);
+    const btCollisionObject* other =
+        manifold->getBody0() == &sim.terrain_object ? manifold->getBody1() : manifold->getBody0();
+    const auto* link = btMultiBodyLinkCollider::upcast(other);
+    if (link == nullptr) continue;
+    bool touching = false;
+    for (int p = 0; p < manifold->getNumContacts(); ++p)
+      touching = touching || manifold->getContactPoint(p).getDistance() < Spec::touch_distance;
+    if (!touching) continue;
+    if (link->m_link == detail::hull) contacts |= hull_contact;
+    if (link->m_link == detail::shin_a) contacts |= shin_a_contact;
+    if (link->m_link == detail::shin_b) contacts |= shin_b_contact;
+  }
+  return contacts;
+}
+
+inline bool Walker::state_is_finite() const {
+  const btMultiBody& body = *physics_->episode->body;
+  for (int link = 0; link < detail::count; ++link)
+    if (!std::isfinite(body.getJointPos(link)) || !std::isfinite(body.getJointVel(link)))
+      return false;
+  return true;
+}
+
+inline Walker::Observation Walker::observe(unsigned contacts) const {
+  const WalkerPose now = pose();
+  Observation obs;
+  obs[0] = now.hull_angle;
+  obs[1] = 2.0 * now.hull_angular_velocity / Spec::fps;
+  obs[2] = 0.3 * now.hull_vx * (Spec::viewport_w / Spec::scale) / Spec::fps;
+  obs[3] = 0.3 * now.hull_vz * (Spec::viewport_h / Spec::scale) / Spec::fps;
+  const std::array<unsigned, 2> shin_bits{shin_a_contact, shin_b_contact};
+  for (std::size_t leg = 0; leg < 2; ++leg) {
+    const Index base = 4 + 5 * static_cast<Index>(leg);
+    obs[base + 0] = now.joint_angles[2 * leg];
+    obs[base + 1] = now.joint_speeds[2 * leg] / Spec::speed_hip;
+    obs[base + 2] = now.joint_angles[2 * leg + 1] + 1.0;
+    obs[base + 3] = now.joint_speeds[2 * leg + 1] / Spec::speed_knee;
+    obs[base + 4] = (contacts & shin_bits[leg]) != 0 ? 1.0 : 0.0;
+  }
+  return obs;
+}
+
+static_assert(Env<Walker>);
+
+}  // namespace nasrl::env::bullet
