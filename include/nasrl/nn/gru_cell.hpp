@@ -5,8 +5,10 @@
 //   n = tanh(W_in x + b_in + r * (W_hn h + b_hn))
 //   h' = (1 - z) * n + z * h
 // forward(x, h) returns h'; backward(dh') accumulates parameter gradients and returns dL/dx, with
-// dL/dh available from hidden_grad(). The overloads taking a Workspace have a const forward so
-// that one cell can run on several threads with separate workspaces (the GHN's message passing).
+// dL/dh available from hidden_grad(). The overloads with explicit workspaces leave the cell
+// untouched in the forward pass (const: one cell can run on several threads with separate
+// Workspaces) and only read the Workspace in the backward pass, so a caller can keep the forward
+// state of many steps (the GHN's message passing) and backpropagate through them later.
 
 #include <cmath>
 
@@ -35,8 +37,11 @@ class GRUCell {
     HiddenBatch reset;
     HiddenBatch update;
     HiddenBatch candidate;
-    HiddenBatch hidden_candidate;  // W_hn h + b_hn, needed for dL/dr
+    GateBatch input_gates;   // W_ih x + b_ih
+    GateBatch hidden_gates;  // W_hh h + b_hh; its n part is needed for dL/dr
     HiddenBatch output;
+  };
+  struct GradWorkspace {
     GateBatch input_gates_grad;
     GateBatch hidden_gates_grad;
     InputBatch input_grad;
@@ -77,22 +82,17 @@ class GRUCell {
     const Index n = x.cols();
     ws.input = x;
     ws.hidden = h;
-    // The two gate pre-activations reuse the gradient buffers as scratch: they are overwritten
-    // in backward before being read.
-    ws.input_gates_grad.resize(3 * hid, n);
-    ws.hidden_gates_grad.resize(3 * hid, n);
-    ws.input_gates_grad.noalias() = weight_ih.value * ws.input;
-    ws.input_gates_grad.colwise() += bias_ih.value.col(0);
-    ws.hidden_gates_grad.noalias() = weight_hh.value * ws.hidden;
-    ws.hidden_gates_grad.colwise() += bias_hh.value.col(0);
-    ws.reset = Sigmoid::apply(
-        (ws.input_gates_grad.topRows(hid) + ws.hidden_gates_grad.topRows(hid)).array());
+    ws.input_gates.resize(3 * hid, n);
+    ws.hidden_gates.resize(3 * hid, n);
+    ws.input_gates.noalias() = weight_ih.value * ws.input;
+    ws.input_gates.colwise() += bias_ih.value.col(0);
+    ws.hidden_gates.noalias() = weight_hh.value * ws.hidden;
+    ws.hidden_gates.colwise() += bias_hh.value.col(0);
+    ws.reset = Sigmoid::apply((ws.input_gates.topRows(hid) + ws.hidden_gates.topRows(hid)).array());
     ws.update = Sigmoid::apply(
-        (ws.input_gates_grad.middleRows(hid, hid) + ws.hidden_gates_grad.middleRows(hid, hid))
-            .array());
-    ws.hidden_candidate = ws.hidden_gates_grad.bottomRows(hid);
-    ws.candidate = (ws.input_gates_grad.bottomRows(hid).array() +
-                    ws.reset.array() * ws.hidden_candidate.array())
+        (ws.input_gates.middleRows(hid, hid) + ws.hidden_gates.middleRows(hid, hid)).array());
+    ws.candidate = (ws.input_gates.bottomRows(hid).array() +
+                    ws.reset.array() * ws.hidden_gates.bottomRows(hid).array())
                        .tanh();
     ws.output =
         ((1 - ws.update.array()) * ws.candidate.array() + ws.update.array() * ws.hidden.array())
@@ -101,9 +101,10 @@ class GRUCell {
   }
 
   // Accumulates parameter gradients from dL/dh'; returns dL/dx and leaves dL/dh in
-  // ws.hidden_grad. Requires the forward pass of `ws`.
+  // grad_ws.hidden_grad. Requires the forward pass of `ws`.
   template <class Derived>
-  const InputBatch& backward(const Eigen::MatrixBase<Derived>& dh_next, Workspace& ws) {
+  const InputBatch& backward(const Eigen::MatrixBase<Derived>& dh_next, const Workspace& ws,
+                             GradWorkspace& grad_ws) {
     const Index hid = hidden_size();
     const Index n = ws.output.cols();
     core::require(dh_next.rows() == hid && dh_next.cols() == n, "GRUCell::backward: gradient is ",
@@ -113,25 +114,28 @@ class GRUCell {
     const auto r = ws.reset.array();
     const auto z = ws.update.array();
     const auto c = ws.candidate.array();
-    auto candidate_pre = ws.input_gates_grad.bottomRows(hid).array();
+    auto& g = grad_ws;
+    g.input_gates_grad.resize(3 * hid, n);
+    g.hidden_gates_grad.resize(3 * hid, n);
+    auto candidate_pre = g.input_gates_grad.bottomRows(hid).array();
     candidate_pre = dh * (1 - z) * (1 - c.square());
-    ws.hidden_gates_grad.bottomRows(hid).array() = candidate_pre * r;
-    ws.input_gates_grad.topRows(hid).array() =
-        candidate_pre * ws.hidden_candidate.array() * r * (1 - r);
-    ws.input_gates_grad.middleRows(hid, hid).array() = dh * (ws.hidden.array() - c) * z * (1 - z);
-    ws.hidden_gates_grad.topRows(2 * hid) = ws.input_gates_grad.topRows(2 * hid);
+    g.hidden_gates_grad.bottomRows(hid).array() = candidate_pre * r;
+    g.input_gates_grad.topRows(hid).array() =
+        candidate_pre * ws.hidden_gates.bottomRows(hid).array() * r * (1 - r);
+    g.input_gates_grad.middleRows(hid, hid).array() = dh * (ws.hidden.array() - c) * z * (1 - z);
+    g.hidden_gates_grad.topRows(2 * hid) = g.input_gates_grad.topRows(2 * hid);
 
-    weight_ih.grad.noalias() += ws.input_gates_grad * ws.input.transpose();
-    bias_ih.grad.col(0) += ws.input_gates_grad.rowwise().sum();
-    weight_hh.grad.noalias() += ws.hidden_gates_grad * ws.hidden.transpose();
-    bias_hh.grad.col(0) += ws.hidden_gates_grad.rowwise().sum();
+    weight_ih.grad.noalias() += g.input_gates_grad * ws.input.transpose();
+    bias_ih.grad.col(0) += g.input_gates_grad.rowwise().sum();
+    weight_hh.grad.noalias() += g.hidden_gates_grad * ws.hidden.transpose();
+    bias_hh.grad.col(0) += g.hidden_gates_grad.rowwise().sum();
 
-    ws.input_grad.resize(input_size(), n);
-    ws.input_grad.noalias() = weight_ih.value.transpose() * ws.input_gates_grad;
-    ws.hidden_grad.resize(hid, n);
-    ws.hidden_grad = (dh * z).matrix();
-    ws.hidden_grad.noalias() += weight_hh.value.transpose() * ws.hidden_gates_grad;
-    return ws.input_grad;
+    g.input_grad.resize(input_size(), n);
+    g.input_grad.noalias() = weight_ih.value.transpose() * g.input_gates_grad;
+    g.hidden_grad.resize(hid, n);
+    g.hidden_grad = (dh * z).matrix();
+    g.hidden_grad.noalias() += weight_hh.value.transpose() * g.hidden_gates_grad;
+    return g.input_grad;
   }
 
   template <class DerivedX, class DerivedH>
@@ -141,13 +145,20 @@ class GRUCell {
   }
   template <class Derived>
   const InputBatch& backward(const Eigen::MatrixBase<Derived>& dh_next) {
-    return backward(dh_next, workspace_);
+    return backward(dh_next, workspace_, grad_workspace_);
   }
   // dL/dh of the last backward() without a workspace argument.
-  [[nodiscard]] const HiddenBatch& hidden_grad() const { return workspace_.hidden_grad; }
+  [[nodiscard]] const HiddenBatch& hidden_grad() const { return grad_workspace_.hidden_grad; }
 
   template <class F>
   void visit_params(F&& f) {
+    f(weight_ih);
+    f(weight_hh);
+    f(bias_ih);
+    f(bias_hh);
+  }
+  template <class F>
+  void visit_params(F&& f) const {
     f(weight_ih);
     f(weight_hh);
     f(bias_ih);
@@ -161,6 +172,7 @@ class GRUCell {
 
  private:
   Workspace workspace_;
+  GradWorkspace grad_workspace_;
 };
 
 }  // namespace nasrl::nn

@@ -2,8 +2,10 @@
 // LayerNorm over the feature dimension of each sample (column): y = g * (x - mean) / sqrt(var +
 // eps)
 // + b, with the biased variance and eps = 1e-5 as in PyTorch. forward/backward keep an internal
-// workspace (Layer style); the overloads taking a Workspace are const in the forward pass so that
-// several threads can run one LayerNorm with their own workspaces.
+// workspace (Layer style). The overloads with explicit workspaces leave the layer untouched in the
+// forward pass (const: several threads may run one LayerNorm with their own Workspace) and read
+// that Workspace without changing it in the backward pass, so a caller can keep many forward
+// passes (one per graph node, per architecture) and backpropagate through each later.
 
 #include <cmath>
 
@@ -24,6 +26,8 @@ class LayerNorm {
     BatchType normalized;                // (x - mean) / std, what backward needs
     Matrix<Scalar, 1, Dynamic> inv_std;  // per column
     BatchType output;
+  };
+  struct GradWorkspace {
     BatchType input_grad;
   };
 
@@ -62,7 +66,8 @@ class LayerNorm {
 
   // Accumulates dL/dgain, dL/dbias; returns dL/dx. Requires the forward pass of `ws`.
   template <class Derived>
-  const BatchType& backward(const Eigen::MatrixBase<Derived>& dy, Workspace& ws) {
+  const BatchType& backward(const Eigen::MatrixBase<Derived>& dy, const Workspace& ws,
+                            GradWorkspace& grad_ws) {
     core::require(dy.rows() == input_size() && dy.cols() == ws.normalized.cols(),
                   "LayerNorm::backward: gradient is ", dy.rows(), "x", dy.cols(), ", expected ",
                   input_size(), "x", ws.normalized.cols(),
@@ -71,17 +76,17 @@ class LayerNorm {
     bias.grad.col(0) += dy.rowwise().sum();
     const Index n = dy.cols();
     const Scalar inv_dim = Scalar(1) / Scalar(input_size());
-    ws.input_grad.resize(input_size(), n);
+    grad_ws.input_grad.resize(input_size(), n);
     for (Index j = 0; j < n; ++j) {
       // d(normalized) = g * dy; dx = inv_std * (dn - mean(dn) - normalized * mean(dn * normalized))
-      ws.input_grad.col(j) = gain.value.col(0).cwiseProduct(dy.col(j));
-      const Scalar mean_grad = ws.input_grad.col(j).sum() * inv_dim;
-      const Scalar mean_grad_dot = ws.input_grad.col(j).dot(ws.normalized.col(j)) * inv_dim;
-      ws.input_grad.col(j) = ws.inv_std(j) * (ws.input_grad.col(j).array() - mean_grad -
-                                              ws.normalized.col(j).array() * mean_grad_dot)
-                                                 .matrix();
+      grad_ws.input_grad.col(j) = gain.value.col(0).cwiseProduct(dy.col(j));
+      const Scalar mean_grad = grad_ws.input_grad.col(j).sum() * inv_dim;
+      const Scalar mean_grad_dot = grad_ws.input_grad.col(j).dot(ws.normalized.col(j)) * inv_dim;
+      grad_ws.input_grad.col(j) = ws.inv_std(j) * (grad_ws.input_grad.col(j).array() - mean_grad -
+                                                   ws.normalized.col(j).array() * mean_grad_dot)
+                                                      .matrix();
     }
-    return ws.input_grad;
+    return grad_ws.input_grad;
   }
 
   template <class Derived>
@@ -90,11 +95,16 @@ class LayerNorm {
   }
   template <class Derived>
   const BatchType& backward(const Eigen::MatrixBase<Derived>& dy) {
-    return backward(dy, workspace_);
+    return backward(dy, workspace_, grad_workspace_);
   }
 
   template <class F>
   void visit_params(F&& f) {
+    f(gain);
+    f(bias);
+  }
+  template <class F>
+  void visit_params(F&& f) const {
     f(gain);
     f(bias);
   }
@@ -104,6 +114,7 @@ class LayerNorm {
 
  private:
   Workspace workspace_;
+  GradWorkspace grad_workspace_;
 };
 
 }  // namespace nasrl::nn

@@ -1,0 +1,323 @@
+#pragma once
+// The GHN's decoders, from node embeddings to policy tensors.
+//
+// WeightDecoder: Linear(hid -> D1)-ReLU-Linear(D1 -> D2)-ReLU-Linear(D2 -> T*T), the output read
+// row-major as a T x T tile (T = max_tile). A layer of shape out x in is the top-left block
+// [0:out, 0:in] of the tile, repeated when out or in exceeds T, times sqrt(2 / in).
+// BiasDecoder: Linear(hid -> Db)-ReLU-Linear(Db -> 2*T), read as 2 x T; a bias of size out is
+// tanh(0.2 * row 1 [0:out]), repeated beyond T.
+//
+// decode() computes only the rows of the last Linear that the block needs (out * in * D2
+// multiply-adds for a layer within one tile instead of T*T*D2); decode_full() is the reference
+// way (all T*T rows, then slicing), kept for tests and as the benchmark baseline. The last Linear's
+// weight is stored transposed (D2 x T*T, column j = the weights of output j) so that the rows one
+// tile row needs are one contiguous block.
+
+#include <algorithm>
+#include <cmath>
+
+#include "nasrl/core/init.hpp"
+#include "nasrl/core/param.hpp"
+#include "nasrl/core/rng.hpp"
+#include "nasrl/ghn/config.hpp"
+
+namespace nasrl::ghn {
+
+namespace detail {
+// target(i, j) += or = row(j % tile) for the rows i = r, r + tile, ... of target.
+template <class Scalar, class Target>
+void scatter_tile_row(const Vector<Scalar>& row, Index r, Index tile, Target& target) {
+  const Index in = target.cols();
+  for (Index i = r; i < target.rows(); i += tile)
+    for (Index j0 = 0; j0 < in; j0 += tile) {
+      const Index w = std::min(tile, in - j0);
+      target.row(i).segment(j0, w) = row.head(w).transpose();
+    }
+}
+// row[0:C] = sum over the copies of tile row r in grad (the transpose of scatter_tile_row).
+template <class Scalar, class Grad>
+void gather_tile_row(const Grad& grad, Index r, Index tile, Index width, Vector<Scalar>& row) {
+  row.head(width).setZero();
+  const Index in = grad.cols();
+  for (Index i = r; i < grad.rows(); i += tile)
+    for (Index j0 = 0; j0 < in; j0 += tile) {
+      const Index w = std::min(tile, in - j0);
+      row.head(w) += grad.row(i).segment(j0, w).transpose();
+    }
+}
+}  // namespace detail
+
+template <class Scalar, GhnConfig Config = GhnConfig{}>
+class WeightDecoder {
+ public:
+  static constexpr int hid = Config.hidden;
+  static constexpr int d1 = Config.decoder_hidden;
+  static constexpr int d2 = Config.decoder_features;
+  static constexpr Index tile = Config.max_tile;
+  using Nodes = Matrix<Scalar, hid, Dynamic>;
+  using Features = Matrix<Scalar, d2, Dynamic>;
+
+  struct Workspace {
+    Matrix<Scalar, d1, Dynamic> hidden;  // after the first ReLU, one column per weight node
+    Features features;                   // after the second ReLU
+    Vector<Scalar> row;                  // one decoded tile row
+    Vector<Scalar> full;                 // decode_full only
+  };
+  struct GradWorkspace {
+    Features feature_grad;
+    Matrix<Scalar, d1, Dynamic> hidden_grad;
+    Nodes input_grad;
+    Vector<Scalar> row;
+    Vector<Scalar> full;
+  };
+
+  explicit WeightDecoder(core::Rng& rng) {
+    weight2.resize(d2, d1);
+    out_weight.resize(d2, tile * tile);
+    out_bias.resize(tile * tile, 1);
+    core::init_fan_in_uniform(weight1.value, rng, hid);
+    core::init_fan_in_uniform(bias1.value, rng, hid);
+    core::init_fan_in_uniform(weight2.value, rng, d1);
+    core::init_fan_in_uniform(bias2.value, rng, d1);
+    core::init_fan_in_uniform(out_weight.value, rng, d2);
+    core::init_fan_in_uniform(out_bias.value, rng, d2);
+  }
+
+  // The features (input of the last Linear) of every weight node, one column each.
+  const Features& features(const Nodes& nodes, Workspace& ws) const {
+    ws.hidden.resize(d1, nodes.cols());
+    ws.hidden.noalias() = weight1.value * nodes;
+    ws.hidden = (ws.hidden.colwise() + bias1.value.col(0)).cwiseMax(Scalar(0));
+    ws.features.resize(d2, nodes.cols());
+    ws.features.noalias() = weight2.value * ws.hidden;
+    ws.features = (ws.features.colwise() + bias2.value.col(0)).cwiseMax(Scalar(0));
+    ws.row.resize(tile);
+    return ws.features;
+  }
+
+  // target (out x in) = the normalised tiled block decoded from feature column `node`.
+  template <class Target>
+  void decode(Index node, Workspace& ws, Target& target) const {
+    const Index rows = std::min<Index>(target.rows(), tile);
+    const Index cols = std::min<Index>(target.cols(), tile);
+    const Scalar scale = normaliser(target.cols());
+    const auto z = ws.features.col(node);
+    for (Index r = 0; r < rows; ++r) {
+      auto row = ws.row.head(cols);
+      row.noalias() = out_weight.value.middleCols(r * tile, cols).transpose() * z;
+      row += out_bias.value.col(0).segment(r * tile, cols);
+      row *= scale;
+      detail::scatter_tile_row(ws.row, r, tile, target);
+    }
+  }
+
+  // Same result as decode(), computing all tile * tile outputs first (the reference's way).
+  template <class Target>
+  void decode_full(Index node, Workspace& ws, Target& target) const {
+    ws.full.resize(tile * tile);
+    ws.full.noalias() = out_weight.value.transpose() * ws.features.col(node);
+    ws.full += out_bias.value.col(0);
+    const Scalar scale = normaliser(target.cols());
+    for (Index r = 0; r < std::min<Index>(target.rows(), tile); ++r) {
+      ws.row.head(tile) = ws.full.segment(r * tile, tile) * scale;
+      detail::scatter_tile_row(ws.row, r, tile, target);
+    }
+  }
+
+  // Sizes the gradient workspace for `nodes` weight nodes; call before backward_block.
+  static void begin_backward(Index nodes, GradWorkspace& g) { g.feature_grad.resize(d2, nodes); }
+
+  // Accumulates the last Linear's gradients from dL/dtarget and sets feature_grad.col(node).
+  template <class Grad>
+  void backward_block(Index node, const Workspace& ws, const Grad& target_grad, GradWorkspace& g) {
+    const Index rows = std::min<Index>(target_grad.rows(), tile);
+    const Index cols = std::min<Index>(target_grad.cols(), tile);
+    const Scalar scale = normaliser(target_grad.cols());
+    const auto z = ws.features.col(node);
+    auto dz = g.feature_grad.col(node);
+    dz.setZero();
+    g.row.resize(tile);
+    for (Index r = 0; r < rows; ++r) {
+      detail::gather_tile_row(target_grad, r, tile, cols, g.row);
+      auto row = g.row.head(cols);
+      row *= scale;
+      out_weight.grad.middleCols(r * tile, cols).noalias() += z * row.transpose();
+      out_bias.grad.col(0).segment(r * tile, cols) += row;
+      dz.noalias() += out_weight.value.middleCols(r * tile, cols) * row;
+    }
+  }
+
+  // Reference counterpart of backward_block: the full tile * tile output gradient.
+  template <class Grad>
+  void backward_full(Index node, const Workspace& ws, const Grad& target_grad, GradWorkspace& g) {
+    g.full.setZero(tile * tile);
+    g.row.resize(tile);
+    const Scalar scale = normaliser(target_grad.cols());
+    for (Index r = 0; r < std::min<Index>(target_grad.rows(), tile); ++r) {
+      detail::gather_tile_row(target_grad, r, tile, std::min<Index>(target_grad.cols(), tile),
+                              g.row);
+      g.full.segment(r * tile, std::min<Index>(target_grad.cols(), tile)) =
+          g.row.head(std::min<Index>(target_grad.cols(), tile)) * scale;
+    }
+    out_weight.grad.noalias() += ws.features.col(node) * g.full.transpose();
+    out_bias.grad.col(0) += g.full;
+    g.feature_grad.col(node).noalias() = out_weight.value * g.full;
+  }
+
+  // From feature_grad (all nodes) to dL/dnodes in g.input_grad; accumulates the first two
+  // Linears' gradients.
+  void backward_features(const Nodes& nodes, const Workspace& ws, GradWorkspace& g) {
+    g.feature_grad.array() *= (ws.features.array() > Scalar(0)).template cast<Scalar>();
+    weight2.grad.noalias() += g.feature_grad * ws.hidden.transpose();
+    bias2.grad.col(0) += g.feature_grad.rowwise().sum();
+    g.hidden_grad.resize(d1, nodes.cols());
+    g.hidden_grad.noalias() = weight2.value.transpose() * g.feature_grad;
+    g.hidden_grad.array() *= (ws.hidden.array() > Scalar(0)).template cast<Scalar>();
+    weight1.grad.noalias() += g.hidden_grad * nodes.transpose();
+    bias1.grad.col(0) += g.hidden_grad.rowwise().sum();
+    g.input_grad.resize(hid, nodes.cols());
+    g.input_grad.noalias() = weight1.value.transpose() * g.hidden_grad;
+  }
+
+  static Scalar normaliser(Index fan_in) {
+    return static_cast<Scalar>(std::sqrt(2.0 / static_cast<double>(fan_in)));
+  }
+
+  template <class F>
+  void visit_params(F&& f) {
+    visit_all(*this, f);
+  }
+  template <class F>
+  void visit_params(F&& f) const {
+    visit_all(*this, f);
+  }
+
+  core::Param<Scalar, d1, hid> weight1;
+  core::Param<Scalar, d1, 1> bias1;
+  core::Param<Scalar> weight2;  // d2 x d1
+  core::Param<Scalar, d2, 1> bias2;
+  core::Param<Scalar> out_weight;            // d2 x tile*tile, transposed (see the header comment)
+  core::Param<Scalar, Dynamic, 1> out_bias;  // tile*tile
+
+ private:
+  template <class Self, class F>
+  static void visit_all(Self& self, F& f) {
+    f(self.weight1);
+    f(self.bias1);
+    f(self.weight2);
+    f(self.bias2);
+    f(self.out_weight);
+    f(self.out_bias);
+  }
+};
+
+template <class Scalar, GhnConfig Config = GhnConfig{}>
+class BiasDecoder {
+ public:
+  static constexpr int hid = Config.hidden;
+  static constexpr int db = Config.bias_hidden;
+  static constexpr Index tile = Config.max_tile;
+  using Nodes = Matrix<Scalar, hid, Dynamic>;
+
+  struct Workspace {
+    Matrix<Scalar, db, Dynamic> hidden;  // after the ReLU, one column per bias node
+    Matrix<Scalar> values;               // tile x nodes: tanh outputs, first min(out, tile) rows
+    Vector<Scalar> full;                 // decode_full only
+  };
+  struct GradWorkspace {
+    Matrix<Scalar, db, Dynamic> hidden_grad;
+    Nodes input_grad;
+    Vector<Scalar> row;
+  };
+
+  explicit BiasDecoder(core::Rng& rng) {
+    out_weight.resize(db, 2 * tile);
+    out_bias.resize(2 * tile, 1);
+    core::init_fan_in_uniform(weight1.value, rng, hid);
+    core::init_fan_in_uniform(bias1.value, rng, hid);
+    core::init_fan_in_uniform(out_weight.value, rng, db);
+    core::init_fan_in_uniform(out_bias.value, rng, db);
+  }
+
+  void features(const Nodes& nodes, Workspace& ws) const {
+    ws.hidden.resize(db, nodes.cols());
+    ws.hidden.noalias() = weight1.value * nodes;
+    ws.hidden = (ws.hidden.colwise() + bias1.value.col(0)).cwiseMax(Scalar(0));
+    ws.values.resize(tile, nodes.cols());
+  }
+
+  template <class Target>
+  void decode(Index node, Workspace& ws, Target& target) const {
+    const Index n = std::min<Index>(target.size(), tile);
+    auto values = ws.values.col(node).head(n);
+    values.noalias() = out_weight.value.middleCols(tile, n).transpose() * ws.hidden.col(node);
+    values += out_bias.value.col(0).segment(tile, n);
+    values = (Scalar(0.2) * values.array()).tanh().matrix();
+    scatter(values, target);
+  }
+
+  template <class Target>
+  void decode_full(Index node, Workspace& ws, Target& target) const {
+    ws.full.resize(2 * tile);
+    ws.full.noalias() = out_weight.value.transpose() * ws.hidden.col(node);
+    ws.full += out_bias.value.col(0);
+    const Index n = std::min<Index>(target.size(), tile);
+    auto values = ws.values.col(node).head(n);
+    values = (Scalar(0.2) * ws.full.segment(tile, n).array()).tanh().matrix();
+    scatter(values, target);
+  }
+
+  // Sizes the gradient workspace for `nodes` bias nodes; call before backward_block.
+  static void begin_backward(Index nodes, GradWorkspace& g) { g.hidden_grad.resize(db, nodes); }
+
+  // Accumulates the last Linear's gradients from dL/dtarget and sets hidden_grad.col(node).
+  template <class Grad>
+  void backward_block(Index node, const Workspace& ws, const Grad& target_grad, GradWorkspace& g) {
+    const Index n = std::min<Index>(target_grad.size(), tile);
+    g.row.setZero(tile);
+    for (Index j = 0; j < target_grad.size(); ++j) g.row(j % tile) += target_grad(j);
+    auto du = g.row.head(n);
+    du.array() *= Scalar(0.2) * (1 - ws.values.col(node).head(n).array().square());
+    out_weight.grad.middleCols(tile, n).noalias() += ws.hidden.col(node) * du.transpose();
+    out_bias.grad.col(0).segment(tile, n) += du;
+    g.hidden_grad.col(node).noalias() = out_weight.value.middleCols(tile, n) * du;
+  }
+
+  void backward_features(const Nodes& nodes, const Workspace& ws, GradWorkspace& g) {
+    g.hidden_grad.array() *= (ws.hidden.array() > Scalar(0)).template cast<Scalar>();
+    weight1.grad.noalias() += g.hidden_grad * nodes.transpose();
+    bias1.grad.col(0) += g.hidden_grad.rowwise().sum();
+    g.input_grad.resize(hid, nodes.cols());
+    g.input_grad.noalias() = weight1.value.transpose() * g.hidden_grad;
+  }
+
+  template <class F>
+  void visit_params(F&& f) {
+    visit_all(*this, f);
+  }
+  template <class F>
+  void visit_params(F&& f) const {
+    visit_all(*this, f);
+  }
+
+  core::Param<Scalar, db, hid> weight1;
+  core::Param<Scalar, db, 1> bias1;
+  core::Param<Scalar> out_weight;            // db x 2*tile, transposed
+  core::Param<Scalar, Dynamic, 1> out_bias;  // 2*tile
+
+ private:
+  template <class Values, class Target>
+  static void scatter(const Values& values, Target& target) {
+    for (Index j = 0; j < target.size(); ++j) target(j) = values(j % tile);
+  }
+
+  template <class Self, class F>
+  static void visit_all(Self& self, F& f) {
+    f(self.weight1);
+    f(self.bias1);
+    f(self.out_weight);
+    f(self.out_bias);
+  }
+};
+
+}  // namespace nasrl::ghn

@@ -1,0 +1,280 @@
+#pragma once
+// GraphHyperNetwork: estimates the weights of any MLP policy obs_dim -> widths... -> act_dim in
+// one forward pass (HyperPPO, design.md §4): ArchGraph -> GatedGnn -> node embeddings -> weight
+// decoder for the W nodes, bias decoder for the b nodes -> a DynamicMlp<Scalar, Relu>.
+//
+// Threading: estimate() and estimate_all() only read the GHN's parameters, so several threads may
+// estimate at once with their own EstimateCache. backward() accumulates into the parameter
+// gradients and must be called by one thread at a time; it reuses scratch space owned by the GHN.
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "nasrl/arch/architecture.hpp"
+#include "nasrl/arch/search_space.hpp"
+#include "nasrl/core/checkpoint.hpp"
+#include "nasrl/core/error.hpp"
+#include "nasrl/core/rng.hpp"
+#include "nasrl/ghn/arch_graph.hpp"
+#include "nasrl/ghn/config.hpp"
+#include "nasrl/ghn/decoders.hpp"
+#include "nasrl/ghn/gated_gnn.hpp"
+#include "nasrl/nn/dynamic_mlp.hpp"
+
+namespace nasrl::ghn {
+
+template <class Scalar = float, GhnConfig Config = GhnConfig{}>
+class GraphHyperNetwork {
+  static_assert(Config.hidden > 0 && Config.rounds >= 0 && Config.decoder_hidden > 0 &&
+                    Config.decoder_features > 0 && Config.max_tile > 0 && Config.bias_hidden > 0,
+                "GhnConfig: sizes must be positive and rounds non-negative");
+
+ public:
+  using scalar_type = Scalar;
+  static constexpr GhnConfig config = Config;
+  using Policy = nn::DynamicMlp<Scalar, nn::Relu>;
+  using Gnn = GatedGnn<Scalar, Config.hidden, Config.rounds>;
+  using Weights = WeightDecoder<Scalar, Config>;
+  using Biases = BiasDecoder<Scalar, Config>;
+  using Nodes = Matrix<Scalar, Config.hidden, Dynamic>;
+
+  // The forward state of one architecture's estimate; reuse it across calls (it keeps its
+  // storage) and give each thread its own.
+  class EstimateCache {
+   public:
+    [[nodiscard]] const ArchGraph& graph() const { return graph_; }
+    // Inputs of the decoders' last Linear, one column per layer (for inspection and tests).
+    [[nodiscard]] const auto& weight_features() const { return weights_.features; }
+    [[nodiscard]] const auto& bias_features() const { return biases_.hidden; }
+
+   private:
+    friend class GraphHyperNetwork;
+    ArchGraph graph_;
+    typename Gnn::Workspace gnn_;
+    Nodes weight_nodes_;
+    Nodes bias_nodes_;
+    typename Weights::Workspace weights_;
+    typename Biases::Workspace biases_;
+    bool valid_ = false;
+  };
+
+  GraphHyperNetwork(Index obs_dim, Index act_dim, core::Rng& rng)
+      : obs_dim_(checked_dim(obs_dim, "obs_dim")),
+        act_dim_(checked_dim(act_dim, "act_dim")),
+        gnn_(rng),
+        weight_decoder_(rng),
+        bias_decoder_(rng) {}
+
+  [[nodiscard]] Index obs_dim() const { return obs_dim_; }
+  [[nodiscard]] Index act_dim() const { return act_dim_; }
+
+  // A policy of the right shape for `arch` (weights zero until estimate() fills them).
+  [[nodiscard]] Policy make_policy(const arch::Architecture& arch) const {
+    return Policy(obs_dim_, arch.widths(), act_dim_);
+  }
+
+  // Writes the estimated weights of `arch` into policy.weight(i).value / policy.bias(i).value.
+  void estimate(const arch::Architecture& arch, EstimateCache& cache, Policy& policy) const {
+    forward_features(arch, cache, policy);
+    for (std::size_t l = 0; l < cache.graph_.num_layers(); ++l) {
+      weight_decoder_.decode(static_cast<Index>(l), cache.weights_, policy.weight(l).value);
+      bias_decoder_.decode(static_cast<Index>(l), cache.biases_, policy.bias(l).value);
+    }
+  }
+
+  [[nodiscard]] Policy estimate(const arch::Architecture& arch) const {
+    Policy policy = make_policy(arch);
+    EstimateCache cache;
+    estimate(arch, cache, policy);
+    return policy;
+  }
+
+  // The reference implementation's way: every decoder output computed, then sliced. Same weights
+  // as estimate(); kept for tests and as the benchmark baseline.
+  void estimate_full_decode(const arch::Architecture& arch, EstimateCache& cache,
+                            Policy& policy) const {
+    forward_features(arch, cache, policy);
+    for (std::size_t l = 0; l < cache.graph_.num_layers(); ++l) {
+      weight_decoder_.decode_full(static_cast<Index>(l), cache.weights_, policy.weight(l).value);
+      bias_decoder_.decode_full(static_cast<Index>(l), cache.biases_, policy.bias(l).value);
+    }
+  }
+
+  // Reads dL/d(estimated weights) from policy.weight(i).grad / policy.bias(i).grad and
+  // ACCUMULATES dL/d(GHN parameters). `cache` must hold the estimate that produced `policy`.
+  void backward(const EstimateCache& cache, const Policy& policy) {
+    backward_impl(cache, policy, false);
+  }
+  // Backward of estimate_full_decode (full-width decoder gradient), the benchmark baseline.
+  void backward_full_decode(const EstimateCache& cache, const Policy& policy) {
+    backward_impl(cache, policy, true);
+  }
+
+  // Every architecture of `space`, estimated in parallel over `threads` std::threads (one cache
+  // per thread; architecture i goes to thread i % threads, so the result does not depend on the
+  // thread count).
+  [[nodiscard]] std::vector<Policy> estimate_all(const arch::SearchSpace& space,
+                                                 int threads = 1) const {
+    std::vector<Policy> policies;
+    policies.reserve(space.size());
+    for (const auto& arch : space) policies.push_back(make_policy(arch));
+    estimate_all(space, policies, threads);
+    return policies;
+  }
+
+  // The same into existing policies (policies[i] shaped for space[i], e.g. from a previous call),
+  // which saves constructing 2800 networks.
+  void estimate_all(const arch::SearchSpace& space, std::vector<Policy>& policies,
+                    int threads = 1) const {
+    core::require(threads >= 1, "GraphHyperNetwork::estimate_all: threads = ", threads,
+                  ", expected at least 1");
+    core::require(policies.size() == space.size(),
+                  "GraphHyperNetwork::estimate_all: ", policies.size(), " policies for a space of ",
+                  space.size(), " architectures, expected one each");
+    auto work = [&](std::size_t first, std::size_t stride) {
+      EstimateCache cache;
+      for (std::size_t i = first; i < space.size(); i += stride)
+        estimate(space[i], cache, policies[i]);
+    };
+    const auto n = static_cast<std::size_t>(threads);
+    std::vector<std::thread> pool;
+    pool.reserve(n - 1);
+    for (std::size_t t = 1; t < n; ++t) pool.emplace_back(work, t, n);
+    work(0, n);
+    for (auto& thread : pool) thread.join();
+  }
+
+  template <class F>
+  void visit_params(F&& f) {
+    gnn_.visit_params(f);
+    weight_decoder_.visit_params(f);
+    bias_decoder_.visit_params(f);
+  }
+  template <class F>
+  void visit_params(F&& f) const {
+    gnn_.visit_params(f);
+    weight_decoder_.visit_params(f);
+    bias_decoder_.visit_params(f);
+  }
+
+  // Parameters (values and Adam moments) with the dimensions and config they belong to.
+  void save(core::CheckpointWriter& writer, const std::string& prefix) const {
+    for (const auto& [name, value] : header()) writer.add_int(prefix + "/" + name, value);
+    writer.add_params(prefix + "/params", *this);
+  }
+
+  void load(const core::CheckpointReader& reader, const std::string& prefix) {
+    for (const auto& [name, value] : header()) {
+      const std::int64_t stored = reader.read_int(prefix + "/" + name);
+      core::require(stored == value, "GraphHyperNetwork::load: checkpoint '", prefix, "' has ",
+                    name, " = ", stored, ", this GHN has ", value);
+    }
+    reader.read_params(prefix + "/params", *this);
+  }
+
+  Gnn& gnn() { return gnn_; }
+  Weights& weight_decoder() { return weight_decoder_; }
+  Biases& bias_decoder() { return bias_decoder_; }
+
+ private:
+  struct BackwardScratch {
+    typename Gnn::GradWorkspace gnn;
+    typename Weights::GradWorkspace weights;
+    typename Biases::GradWorkspace biases;
+    Nodes node_grad;
+  };
+
+  static Index checked_dim(Index dim, const char* name) {
+    core::require(dim > 0, "GraphHyperNetwork: ", name, " = ", dim, ", expected a positive size");
+    return dim;
+  }
+
+  [[nodiscard]] std::vector<std::pair<std::string, std::int64_t>> header() const {
+    return {{"obs_dim", obs_dim_},
+            {"act_dim", act_dim_},
+            {"hidden", Config.hidden},
+            {"rounds", Config.rounds},
+            {"decoder_hidden", Config.decoder_hidden},
+            {"decoder_features", Config.decoder_features},
+            {"max_tile", Config.max_tile},
+            {"bias_hidden", Config.bias_hidden},
+            {"scalar_bytes", static_cast<std::int64_t>(sizeof(Scalar))}};
+  }
+
+  void require_policy_shape(const ArchGraph& graph, const Policy& policy, const char* where) const {
+    bool ok = policy.num_layers() == graph.num_layers();
+    for (std::size_t l = 0; ok && l < graph.num_layers(); ++l)
+      ok = policy.weight(l).rows() == graph.layer(l).outputs &&
+           policy.weight(l).cols() == graph.layer(l).inputs;
+    if (!ok) {
+      std::ostringstream shape;
+      std::ostringstream expected;
+      shape << policy.input_size();
+      for (std::size_t l = 0; l < policy.num_layers(); ++l) shape << '-' << policy.weight(l).rows();
+      expected << obs_dim_;
+      for (const auto& layer : graph.layers()) expected << '-' << layer.outputs;
+      core::fail(where, ": policy has shape ", shape.str(), ", expected ", expected.str());
+    }
+  }
+
+  // GNN, node embeddings and decoder features of every layer, in cache.
+  void forward_features(const arch::Architecture& arch, EstimateCache& cache,
+                        const Policy& policy) const {
+    cache.valid_ = false;
+    cache.graph_.assign(arch, obs_dim_, act_dim_);
+    require_policy_shape(cache.graph_, policy, "GraphHyperNetwork::estimate");
+    const auto& nodes =
+        gnn_.forward(cache.graph_, Scalar(1) / static_cast<Scalar>(Config.max_tile), cache.gnn_);
+    const auto layers = static_cast<Index>(cache.graph_.num_layers());
+    cache.weight_nodes_.resize(Config.hidden, layers);
+    cache.bias_nodes_.resize(Config.hidden, layers);
+    for (Index l = 0; l < layers; ++l) {
+      const auto lu = static_cast<std::size_t>(l);
+      cache.weight_nodes_.col(l) = nodes.col(static_cast<Index>(ArchGraph::weight_node(lu)));
+      cache.bias_nodes_.col(l) = nodes.col(static_cast<Index>(ArchGraph::bias_node(lu)));
+    }
+    weight_decoder_.features(cache.weight_nodes_, cache.weights_);
+    bias_decoder_.features(cache.bias_nodes_, cache.biases_);
+    cache.valid_ = true;
+  }
+
+  void backward_impl(const EstimateCache& cache, const Policy& policy, bool full_decode) {
+    core::require(cache.valid_, "GraphHyperNetwork::backward: the cache holds no estimate");
+    require_policy_shape(cache.graph_, policy, "GraphHyperNetwork::backward");
+    auto& s = scratch_;
+    const auto layers = static_cast<Index>(cache.graph_.num_layers());
+    Weights::begin_backward(layers, s.weights);
+    Biases::begin_backward(layers, s.biases);
+    for (Index l = 0; l < layers; ++l) {
+      const auto lu = static_cast<std::size_t>(l);
+      if (full_decode)
+        weight_decoder_.backward_full(l, cache.weights_, policy.weight(lu).grad, s.weights);
+      else
+        weight_decoder_.backward_block(l, cache.weights_, policy.weight(lu).grad, s.weights);
+      bias_decoder_.backward_block(l, cache.biases_, policy.bias(lu).grad, s.biases);
+    }
+    weight_decoder_.backward_features(cache.weight_nodes_, cache.weights_, s.weights);
+    bias_decoder_.backward_features(cache.bias_nodes_, cache.biases_, s.biases);
+    s.node_grad.setZero(Config.hidden, static_cast<Index>(cache.graph_.num_nodes()));
+    for (Index l = 0; l < layers; ++l) {
+      const auto lu = static_cast<std::size_t>(l);
+      s.node_grad.col(static_cast<Index>(ArchGraph::weight_node(lu))) = s.weights.input_grad.col(l);
+      s.node_grad.col(static_cast<Index>(ArchGraph::bias_node(lu))) = s.biases.input_grad.col(l);
+    }
+    gnn_.backward(s.node_grad, cache.gnn_, s.gnn);
+  }
+
+  Index obs_dim_;
+  Index act_dim_;
+  Gnn gnn_;
+  Weights weight_decoder_;
+  Biases bias_decoder_;
+  BackwardScratch scratch_;
+};
+
+}  // namespace nasrl::ghn
