@@ -1,0 +1,119 @@
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <nasrl/env/pendulum.hpp>
+#include <nasrl/rl/hyper_ppo.hpp>
+#include <set>
+
+using namespace nasrl;
+
+namespace {
+rl::PpoConfig small_config() {
+  rl::PpoConfig config;
+  config.num_envs = 8;
+  config.rollout_steps = 16;
+  config.env_threads = 1;
+  config.minibatches = 2;
+  config.meta_batch = 4;
+  config.progress = false;
+  return config;
+}
+
+// Deterministic mean return of one architecture's estimated policy.
+template <class Trainer>
+double evaluate(Trainer& trainer, const arch::Architecture& arch, int episodes) {
+  auto policy = trainer.ghn().estimate(arch);
+  env::Pendulum pendulum;
+  Batch<float, 3> x(3, 1);
+  double total = 0;
+  for (int e = 0; e < episodes; ++e) {
+    auto obs = pendulum.reset(5000 + static_cast<std::uint64_t>(e));
+    for (;;) {
+      trainer.obs_norm().normalize(obs, x);
+      const auto step = pendulum.step(policy.forward(x).col(0).template cast<double>());
+      total += step.reward;
+      obs = step.observation;
+      if (step.truncated || step.terminated) break;
+    }
+  }
+  return total / episodes;
+}
+}  // namespace
+
+TEST_CASE("every minibatch slice holds only its own architecture's samples", "[hyperppo]") {
+  const auto space = arch::SearchSpace::mlp({4, 8, 16}, 2);
+  const rl::PpoConfig config = small_config();
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 2, 1);
+  rl::HyperPpo<env::Pendulum, 2> trainer(config, space, envs, core::Rng{3});
+  long slices = 0;
+  trainer.observe_slices([&](std::size_t group, const Batch<float, 5>& inputs) {
+    Vector<float, 2> expected;
+    trainer.actor().critic_features(group, expected);
+    for (Index j = 0; j < inputs.cols(); ++j) REQUIRE(inputs.col(j).tail<2>() == expected);
+    REQUIRE(inputs.cols() == 16 * 2 / 2);  // T * envs-per-architecture / minibatches
+    ++slices;
+  });
+  trainer.train(3 * 128);
+  REQUIRE(slices == 3 * 4 * 2 * 2);  // iterations * architectures * minibatches * epochs
+  const auto& sampled = trainer.actor().sampled();
+  REQUIRE(std::set<std::size_t>(sampled.begin(), sampled.end()).size() == sampled.size());
+}
+
+TEST_CASE("VSD updates only the sampled architectures' log-stds", "[hyperppo]") {
+  const auto space = arch::SearchSpace::mlp({4, 8, 16}, 2);
+  rl::PpoConfig config = small_config();
+  config.std_mode = rl::StdMode::vsd;
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 2, 1);
+  rl::HyperPpo<env::Pendulum, 2> trainer(config, space, envs, core::Rng{4});
+  REQUIRE(trainer.log_std().count() == space.size());
+  std::vector<float> before;
+  for (std::size_t a = 0; a < space.size(); ++a) before.push_back(trainer.log_std().of(a).value[0]);
+  trainer.train(128);
+  const auto& sampled = trainer.actor().sampled();
+  for (std::size_t a = 0; a < space.size(); ++a) {
+    const bool was_sampled = std::find(sampled.begin(), sampled.end(), a) != sampled.end();
+    INFO("architecture " << a << (was_sampled ? " sampled" : " not sampled"));
+    if (was_sampled)
+      REQUIRE(trainer.log_std().of(a).value[0] != before[a]);
+    else
+      REQUIRE(trainer.log_std().of(a).value[0] == before[a]);
+  }
+}
+
+TEST_CASE("HyperPPO learns Pendulum across architectures", "[hyperppo][slow]") {
+  const auto space = arch::SearchSpace::mlp({4, 8, 16, 32, 64}, 2);  // 30 architectures
+  rl::PpoConfig config;
+  config.num_envs = 32;
+  config.rollout_steps = 64;
+  config.env_threads = 1;
+  config.epochs = 5;
+  config.minibatches = 4;
+  config.meta_batch = 8;
+  config.learning_rate = 1e-3;
+  config.gamma = 0.95;
+  config.value_clip = 0.0;
+  config.progress = false;
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 11, 1);
+  rl::HyperPpo<env::Pendulum, 2> trainer(config, space, envs, core::Rng{5});
+
+  core::Rng pick{99};
+  std::vector<std::size_t> evaluated(space.size());
+  std::iota(evaluated.begin(), evaluated.end(), 0);
+  pick.shuffle(evaluated.begin(), evaluated.end());
+  evaluated.resize(16);
+  auto returns = [&] {
+    std::vector<double> r;
+    for (std::size_t a : evaluated) r.push_back(evaluate(trainer, space.at(a), 5));
+    return r;
+  };
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return 0.5 * (v[7] + v[8]);
+  };
+  const auto start = returns();
+  trainer.train(300'000);
+  const auto end = returns();
+  const double best = *std::max_element(end.begin(), end.end());
+  INFO("median before " << median(start) << ", after " << median(end) << ", best " << best);
+  REQUIRE(best > -400);
+  REQUIRE(median(end) > 0.6 * median(start));  // >= 40 % better (returns are negative)
+}
