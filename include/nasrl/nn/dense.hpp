@@ -50,8 +50,10 @@ class Dense {
     require_rows(x, input_size(), "Dense::forward");
     input_ = x;
     output_.resize(output_size(), x.cols());
-    output_.noalias() = weight.value * input_;
-    output_.colwise() += bias.value.col(0);
+    // The bias seeds the accumulating product: Eigen would zero the output before a GEMM anyway,
+    // so the bias costs no extra pass over the output.
+    output_.colwise() = bias.value.col(0);
+    output_.noalias() += weight.value * input_;
     if constexpr (!std::is_same_v<Act, Identity>) output_.array() = Act::apply(output_.array());
     return output_;
   }
@@ -62,24 +64,17 @@ class Dense {
     core::require(dy.rows() == output_size() && dy.cols() == output_.cols(),
                   "Dense::backward: gradient is ", dy.rows(), "x", dy.cols(), ", expected ",
                   output_size(), "x", output_.cols(), " (the shape of the last forward output)");
-    const OutputBatch* dz = nullptr;
-    if constexpr (std::is_same_v<Act, Identity>) {
-      if constexpr (std::is_same_v<Derived, OutputBatch>) {
-        dz = &dy.derived();
-      } else {
-        pre_activation_grad_ = dy;
-        dz = &pre_activation_grad_;
-      }
-    } else {
+    if constexpr (!std::is_same_v<Act, Identity>) {
       pre_activation_grad_.resize(output_size(), output_.cols());
       pre_activation_grad_.array() = dy.array() * Act::derivative_from_output(output_.array());
-      dz = &pre_activation_grad_;
+      return propagate(pre_activation_grad_);
+    } else if constexpr (bool(Derived::Flags & Eigen::DirectAccessBit) &&
+                         Derived::InnerStrideAtCompileTime == 1) {
+      return propagate(dy.derived());  // a plain matrix or block feeds the products directly
+    } else {
+      pre_activation_grad_ = dy;  // an expression is evaluated once, not inside each product
+      return propagate(pre_activation_grad_);
     }
-    weight.grad.noalias() += *dz * input_.transpose();
-    bias.grad.col(0) += dz->rowwise().sum();
-    input_grad_.resize(input_size(), output_.cols());
-    input_grad_.noalias() = weight.value.transpose() * *dz;
-    return input_grad_;
   }
 
   template <class F>
@@ -94,6 +89,16 @@ class Dense {
   core::Param<Scalar, Out, 1> bias;
 
  private:
+  // dz = dL/d(pre-activation), with direct memory access.
+  template <class Gradient>
+  const InputBatch& propagate(const Gradient& dz) {
+    weight.grad.noalias() += dz * input_.transpose();
+    bias.grad.col(0) += dz.rowwise().sum();
+    input_grad_.resize(input_size(), output_.cols());
+    input_grad_.noalias() = weight.value.transpose() * dz;
+    return input_grad_;
+  }
+
   InputBatch input_;
   OutputBatch output_;
   OutputBatch pre_activation_grad_;
