@@ -8,10 +8,6 @@
 // All buffers are allocated and touched before timing: first touch of fresh memory costs about
 // 11 us per 4 KiB page on these machines (design.md §2).
 
-// GCC 12 reports false "may be used uninitialized" inside its own AVX-512 intrinsics when Eigen's
-// GEMM kernels are inlined with -march=native (the _mm512_undefined_* idiom).
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
