@@ -1,6 +1,9 @@
+#include <LinearMath/btAlignedAllocator.h>
 #include <catch2/catch.hpp>
 #include <nasrl/core/rng.hpp>
 #include <nasrl/env/bullet/walker.hpp>
+
+#include <cstdlib>
 
 #include <algorithm>
 #include <array>
@@ -41,6 +44,15 @@ std::array<double, 2> hull_com(const WalkerPose& pose) {
   const auto m = nasrl::env::bullet::detail::hull_polygon_moments();
   const double c = std::cos(pose.hull_angle), s = std::sin(pose.hull_angle);
   return {pose.hull_x + c * m.cx - s * m.cz, pose.hull_z + s * m.cx + c * m.cz};
+}
+
+long walker_bullet_allocations = 0;
+void* counting_walker_alloc(std::size_t size) {
+  ++walker_bullet_allocations;
+  return std::malloc(size);
+}
+void forwarding_walker_free(void* memory) {
+  std::free(memory);
 }
 
 constexpr std::array<double, 4> lower_limits{Spec::hip_lower, Spec::knee_lower, Spec::hip_lower,
@@ -279,7 +291,7 @@ TEST_CASE("walker: same seed gives a bitwise identical trajectory, whatever ran 
   };
   Walker first{WalkerConfig{}}, second{WalkerConfig{}};
   const auto a = rollout(first, 7);
-  rollout(second, 8);  // a different history in the second walker
+  for (std::uint64_t seed : {8, 3, 12}) rollout(second, seed);  // another history in the world
   const auto b = rollout(second, 7);
   REQUIRE(a.size() > 14 * 20);
   REQUIRE(a == b);
@@ -367,4 +379,24 @@ TEST_CASE("walkers live in a vector and survive being moved", "[walker]") {
     const auto b = reference.step(action_of(0.3, -0.2, 0.1, 0.4));
     REQUIRE(a.observation == b.observation);
   }
+}
+
+TEST_CASE("walker steps do not allocate once the world's arrays have grown", "[walker]") {
+  Walker walker{WalkerConfig{}};
+  nasrl::core::Rng rng{4};
+  const auto run = [&](int steps) {
+    for (int t = 0; t < steps; ++t)
+      if (const auto step = walker.step(random_action(rng)); step.terminated || step.truncated)
+        return t;
+    return steps;
+  };
+  std::uint64_t seed = 0;
+  for (int warm = 0; warm < 1000; warm += run(1000 - warm) + 1) walker.reset(++seed);
+  walker.reset(++seed);  // resets allocate (the episode's bodies); steps must not
+  btAlignedAllocSetCustom(counting_walker_alloc, forwarding_walker_free);
+  walker_bullet_allocations = 0;
+  const int stepped = run(100);
+  btAlignedAllocSetCustom(nullptr, nullptr);
+  REQUIRE(stepped > 50);
+  REQUIRE(walker_bullet_allocations == 0);
 }

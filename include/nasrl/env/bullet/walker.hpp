@@ -201,20 +201,18 @@ class SpeculativeJointLimit final : public btMultiBodyJointLimitConstraint {
   }
 };
 
-// One episode's Bullet world. Members are declared so that their reverse order tears the world
-// down before the objects it references; the Walker rebuilds it on every reset, which makes an
-// episode's trajectory depend on its seed only (no broadphase or warm-start history).
-struct WalkerWorld {
-  WalkerWorld(const WalkerConfig& config, btCollisionConfiguration& collision_configuration,
-              btCollisionShape& hull_shape, btCollisionShape& thigh_shape,
-              btCollisionShape& shin_shape, const WalkerTerrain& terrain);
-  WalkerWorld(const WalkerWorld&) = delete;
-  WalkerWorld& operator=(const WalkerWorld&) = delete;
-  ~WalkerWorld();
+// One episode's bodies in the walker's persistent world: the terrain, the multibody, its
+// colliders, motors and limits. The destructor takes them all out of the world again and resets
+// the broadphase, so that the next episode starts from the same (empty) world state as the first.
+struct WalkerEpisode {
+  WalkerEpisode(const WalkerConfig& config, btMultiBodyDynamicsWorld& world,
+                btCollisionShape& hull_shape, btCollisionShape& thigh_shape,
+                btCollisionShape& shin_shape, const WalkerTerrain& terrain);
+  WalkerEpisode(const WalkerEpisode&) = delete;
+  WalkerEpisode& operator=(const WalkerEpisode&) = delete;
+  ~WalkerEpisode();
 
-  btCollisionDispatcher dispatcher;
-  btDbvtBroadphase broadphase;
-  btMultiBodyConstraintSolver solver;
+  btMultiBodyDynamicsWorld& world;
   std::vector<double> terrain_grid;  // two identical rows of heights, the heightfield's data
   std::unique_ptr<btHeightfieldTerrainShape> terrain_shape;
   btCollisionObject terrain_object;
@@ -222,23 +220,16 @@ struct WalkerWorld {
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;  // hull, thigh/shin A, B
   std::array<std::unique_ptr<btMultiBodyJointMotor>, 4> motors;
   std::array<std::unique_ptr<SpeculativeJointLimit>, 4> limits;
-  btMultiBodyDynamicsWorld world;
 };
 
 inline constexpr std::array<int, 4> motor_links{thigh_a, shin_a, thigh_b, shin_b};
 
-inline WalkerWorld::WalkerWorld(const WalkerConfig& config,
-                                btCollisionConfiguration& collision_configuration,
-                                btCollisionShape& hull_shape, btCollisionShape& thigh_shape,
-                                btCollisionShape& shin_shape, const WalkerTerrain& terrain)
-    : dispatcher(&collision_configuration),
-      world(&dispatcher, &broadphase, &solver, &collision_configuration) {
+inline WalkerEpisode::WalkerEpisode(const WalkerConfig& config,
+                                    btMultiBodyDynamicsWorld& physics_world,
+                                    btCollisionShape& hull_shape, btCollisionShape& thigh_shape,
+                                    btCollisionShape& shin_shape, const WalkerTerrain& terrain)
+    : world(physics_world) {
   using Spec = BipedalWalkerSpec;
-  world.setGravity(btVector3(0, 0, -config.gravity));
-  world.getSolverInfo().m_numIterations = config.solver_iterations;
-  // Bullet's split impulse drops the position correction of joint limits that are violated by
-  // more than its threshold (multibody constraints have no split pass): plain Baumgarte instead.
-  world.getSolverInfo().m_splitImpulse = false;
 
   // Ground: a heightfield two rows deep in y; Bullet centres it on its bounding box.
   const int columns = WalkerTerrain::point_count;
@@ -358,6 +349,8 @@ inline WalkerWorld::WalkerWorld(const WalkerConfig& config,
     motors[j] = std::make_unique<btMultiBodyJointMotor>(body.get(), motor_links[j], 0.0, 0.0);
     limits[j] =
         std::make_unique<SpeculativeJointLimit>(body.get(), motor_links[j], lower[j], upper[j]);
+    motors[j]->finalizeMultiDof();  // now, in reset, rather than allocating in the first step
+    limits[j]->finalizeMultiDof();
     world.addMultiBodyConstraint(motors[j].get());
     world.addMultiBodyConstraint(limits[j].get());
   }
@@ -365,7 +358,7 @@ inline WalkerWorld::WalkerWorld(const WalkerConfig& config,
   world.performDiscreteCollisionDetection();
 }
 
-inline WalkerWorld::~WalkerWorld() {
+inline WalkerEpisode::~WalkerEpisode() {
   for (std::size_t j = 0; j < motors.size(); ++j) {
     world.removeMultiBodyConstraint(limits[j].get());
     world.removeMultiBodyConstraint(motors[j].get());
@@ -373,16 +366,28 @@ inline WalkerWorld::~WalkerWorld() {
   for (auto& collider : colliders) world.removeCollisionObject(collider.get());
   world.removeMultiBody(body.get());
   world.removeCollisionObject(&terrain_object);
+  // With no proxies left this restores a fresh tree and fresh proxy ids.
+  world.getBroadphase()->resetPool(world.getDispatcher());
 }
 
-// Everything Bullet the walker owns; one allocation so that the Walker stays cheaply movable.
+// Everything Bullet the walker owns, in one allocation so that the Walker stays cheaply movable.
+// The world, dispatcher and solver live as long as the walker: their arrays, once grown, are
+// reused by every episode, so steps do not allocate. Members are declared so that their reverse
+// order tears the world down before what it references.
 struct WalkerPhysics {
-  WalkerPhysics()
+  explicit WalkerPhysics(const WalkerConfig& config)
       : collision_configuration(small_pools()),
         hull_shape(),
         thigh_shape(thigh_half()),
-        shin_shape(shin_half()) {
+        shin_shape(shin_half()),
+        dispatcher(&collision_configuration),
+        world(&dispatcher, &broadphase, &solver, &collision_configuration) {
     using Spec = BipedalWalkerSpec;
+    world.setGravity(btVector3(0, 0, -config.gravity));
+    world.getSolverInfo().m_numIterations = config.solver_iterations;
+    // Bullet's split impulse drops the position correction of joint limits violated by more than
+    // its threshold (multibody constraints have no split pass): plain Baumgarte instead.
+    world.getSolverInfo().m_splitImpulse = false;
     const PolygonMoments moments = hull_polygon_moments();
     for (const double y : {-Spec::body_depth / 2.0, Spec::body_depth / 2.0})
       for (const auto& p : Spec::hull_polygon_px)
@@ -415,7 +420,11 @@ struct WalkerPhysics {
   btConvexHullShape hull_shape;
   btBoxShape thigh_shape;
   btBoxShape shin_shape;
-  std::unique_ptr<WalkerWorld> episode;
+  btCollisionDispatcher dispatcher;
+  btDbvtBroadphase broadphase;
+  btMultiBodyConstraintSolver solver;
+  btMultiBodyDynamicsWorld world;
+  std::unique_ptr<WalkerEpisode> episode;
 };
 
 }  // namespace detail
@@ -458,10 +467,10 @@ class Walker {
   double previous_shaping_ = 0.0;
   int steps_ = 0;
   bool episode_running_ = false;
+  bool world_diverged_ = false;
 };
 
-inline Walker::Walker(const WalkerConfig& config)
-    : config_(config), physics_(std::make_unique<detail::WalkerPhysics>()) {
+inline Walker::Walker(const WalkerConfig& config) : config_(config) {
   const auto finite_nonnegative = [](double v) { return std::isfinite(v) && v >= 0.0; };
   core::require(config.physics_substeps >= 1 && config.physics_substeps <= 100,
                 "Walker: physics_substeps = ", config.physics_substeps, ", expected 1..100");
@@ -481,6 +490,7 @@ inline Walker::Walker(const WalkerConfig& config)
                 "Walker: initial_push = ", config.initial_push, ", expected a finite value >= 0");
   core::require(config.max_episode_steps >= 1,
                 "Walker: max_episode_steps = ", config.max_episode_steps, ", expected >= 1");
+  physics_ = std::make_unique<detail::WalkerPhysics>(config_);
 }
 
 inline Walker::Observation Walker::reset(std::uint64_t seed) {
@@ -489,10 +499,13 @@ inline Walker::Observation Walker::reset(std::uint64_t seed) {
   core::Rng push_rng = rng.split(1);
   terrain_ = make_walker_terrain(terrain_rng, config_.terrain_roughness);
   initial_push_ = push_rng.uniform(-config_.initial_push, config_.initial_push);
-  physics_->episode.reset();  // the old world goes before the new one takes the pools
-  physics_->episode = std::make_unique<detail::WalkerWorld>(
-      config_, physics_->collision_configuration, physics_->hull_shape, physics_->thigh_shape,
-      physics_->shin_shape, terrain_);
+  physics_->episode.reset();  // out of the world before the next episode enters it
+  // A world that diverged is not trusted again: non-finite values may sit in its caches.
+  if (world_diverged_) physics_ = std::make_unique<detail::WalkerPhysics>(config_);
+  world_diverged_ = false;
+  physics_->episode = std::make_unique<detail::WalkerEpisode>(
+      config_, physics_->world, physics_->hull_shape, physics_->thigh_shape, physics_->shin_shape,
+      terrain_);
   const WalkerPose start = pose();
   start_x_ = start.hull_x;
   previous_shaping_ = shaping(start);
@@ -506,7 +519,7 @@ inline Step<Walker::obs_dim, WalkerInfo> Walker::step(const Action& action) {
                 physics_->episode ? "has ended" : "has not started",
                 ", expected reset(seed) before step()");
   const Action a = checked_clipped_action<act_dim>(action, "Walker");
-  detail::WalkerWorld& sim = *physics_->episode;
+  detail::WalkerEpisode& sim = *physics_->episode;
   const double dt = 1.0 / Spec::fps / config_.physics_substeps;
   for (std::size_t j = 0; j < 4; ++j) {
     const double speed = (j % 2 == 0) ? Spec::speed_hip : Spec::speed_knee;
@@ -519,13 +532,14 @@ inline Step<Walker::obs_dim, WalkerInfo> Walker::step(const Action& action) {
   bool hull_touched = false;
   for (int s = 0; s < config_.physics_substeps; ++s) {
     if (steps_ == 0) sim.body->addLinkForce(detail::hull, btVector3(initial_push_, 0, 0));
-    sim.world.stepSimulation(dt, 0);
+    physics_->world.stepSimulation(dt, 0);
     if (!state_is_finite()) {
       // Stop before Bullet touches the non-finite state again; reset() rebuilds the world.
       result.observation.setZero();
       result.terminated = true;
       result.info.physics_diverged = true;
       episode_running_ = false;
+      world_diverged_ = true;
       ++steps_;
       return result;
     }
@@ -577,11 +591,12 @@ inline WalkerPose Walker::pose() const {
 
 inline unsigned Walker::ground_contacts() const {
   // Touching: a manifold point whose skins are less than touch_distance apart.
-  const detail::WalkerWorld& sim = *physics_->episode;
+  const detail::WalkerEpisode& sim = *physics_->episode;
   unsigned contacts = 0;
-  const int manifolds = sim.dispatcher.getNumManifolds();
+  const btCollisionDispatcher& dispatcher = physics_->dispatcher;
+  const int manifolds = dispatcher.getNumManifolds();
   for (int m = 0; m < manifolds; ++m) {
-    const btPersistentManifold* manifold = sim.dispatcher.getManifoldByIndexInternal(m);
+    const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
     const btCollisionObject* other =
         manifold->getBody0() == &sim.terrain_object ? manifold->getBody1() : manifold->getBody0();
     const auto* link = btMultiBodyLinkCollider::upcast(other);
