@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <utility>
 #include <vector>
 
@@ -399,4 +400,23 @@ TEST_CASE("walker steps do not allocate once the world's arrays have grown", "[w
   btAlignedAllocSetCustom(nullptr, nullptr);
   REQUIRE(stepped > 50);
   REQUIRE(walker_bullet_allocations == 0);
+}
+
+TEST_CASE("walker: an open-loop alternating gait walks forward on flat ground", "[walker]") {
+  // A scripted gait found by a small grid search (0.8 s period, hips in antiphase, knees a
+  // quarter period ahead): the motors, their signs and the ground friction together move it.
+  Walker walker{flat_still()};
+  walker.reset(0);
+  double distance = 0.0, shaped_reward = 0.0;
+  for (int t = 0; t < 300; ++t) {
+    const double hip = std::sin(2.0 * std::numbers::pi * t / 40.0),
+                 knee = std::cos(2.0 * std::numbers::pi * t / 40.0);
+    const Walker::Action a = action_of(hip, 0.5 + 0.5 * knee, -hip, 0.5 - 0.5 * knee);
+    const auto step = walker.step(a);
+    REQUIRE_FALSE(step.terminated);
+    distance = step.info.x_distance;
+    shaped_reward += step.reward + 0.00035 * Spec::motors_torque * a.cwiseAbs().sum();
+  }
+  REQUIRE(distance > 3.0);
+  REQUIRE(shaped_reward > 130.0 * 3.0 / Spec::scale - 5.0 * std::fabs(walker.pose().hull_angle));
 }
