@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <nasrl/core/rng.hpp>
 #include <nasrl/env/bullet/walker.hpp>
+#include <nasrl/env/vec_env.hpp>
 
 #include <cstdlib>
 
@@ -419,4 +420,31 @@ TEST_CASE("walker: an open-loop alternating gait walks forward on flat ground", 
   }
   REQUIRE(distance > 3.0);
   REQUIRE(shaped_reward > 130.0 * 3.0 / Spec::scale - 5.0 * std::fabs(walker.pose().hull_angle));
+}
+
+TEST_CASE("VecEnv<Walker> gives identical rollouts on 1 and 2 threads", "[walker][vec_env]") {
+  const auto rollout = [](int threads) {
+    nasrl::env::VecEnv<Walker> envs(4, 17, threads);
+    envs.reset();
+    nasrl::core::Rng rng{3};
+    std::vector<double> trace;
+    int ended = 0;
+    Eigen::Matrix<double, Walker::act_dim, Eigen::Dynamic> actions(Walker::act_dim, 4);
+    for (int t = 0; t < 400; ++t) {
+      for (Eigen::Index i = 0; i < actions.size(); ++i) actions.data()[i] = rng.uniform(-1, 1);
+      envs.step(actions);
+      trace.insert(trace.end(), envs.observations().data(),
+                   envs.observations().data() + envs.observations().size());
+      trace.insert(trace.end(), envs.rewards().begin(), envs.rewards().end());
+      for (const auto& info : envs.infos())
+        trace.insert(trace.end(), info.joint_torques.begin(), info.joint_torques.end());
+      for (char done : envs.terminated()) ended += done;
+    }
+    return std::pair{trace, ended};
+  };
+  const auto [one, ended_one] = rollout(1);
+  const auto [two, ended_two] = rollout(2);
+  REQUIRE(one == two);
+  REQUIRE(ended_one == ended_two);
+  REQUIRE(ended_one > 0);  // auto-resets happened inside the compared rollouts
 }
