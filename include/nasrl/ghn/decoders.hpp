@@ -7,7 +7,7 @@
 // BiasDecoder: Linear(hid -> Db)-ReLU-Linear(Db -> 2*T), read as 2 x T; a bias of size out is
 // tanh(0.2 * row 1 [0:out]), repeated beyond T.
 //
-// decode() computes only the rows of the last Linear that the block needs (out * in * D2
+// decode() computes only the outputs of the last Linear that the block needs (out * in * D2
 // multiply-adds for a layer within one tile instead of T*T*D2); decode_full() is the reference
 // way (all T*T rows, then slicing), kept for tests and as the benchmark baseline. The last Linear's
 // weight is stored transposed (D2 x T*T, column j = the weights of output j) so that the rows one
@@ -95,21 +95,41 @@ class WeightDecoder {
     return ws.features;
   }
 
-  // target (out x in) = the normalised tiled block decoded from feature column `node`.
-  template <class Target>
-  void decode(Index node, Workspace& ws, Target& target) const {
-    const Index rows = std::min<Index>(target.rows(), tile);
-    const Index cols = std::min<Index>(target.cols(), tile);
-    const Scalar scale = normaliser(target.cols());
-    const auto z = ws.features.col(node);
-    for (Index r = 0; r < rows; ++r) {
-      auto row = ws.row.head(cols);
-      row.noalias() = out_weight.value.middleCols(r * tile, cols).transpose() * z;
-      row += out_bias.value.col(0).segment(r * tile, cols);
-      row *= scale;
-      detail::scatter_tile_row(ws.row, r, tile, target);
-    }
+  // target_of(l) (out x in) = the normalised tiled block decoded from feature column l, for the
+  // layers l < n. Tile row by tile row, so that the decoder rows one tile row needs are read from
+  // memory once for all layers (they stay in cache for the next layer).
+  template <class TargetOf>
+  void decode(Index n, Workspace& ws, TargetOf&& target_of) const {
+    Index max_rows = 0;
+    for (Index l = 0; l < n; ++l) max_rows = std::max(max_rows, within_tile(target_of(l).rows()));
+    for (Index r = 0; r < max_rows; ++r)
+      for (Index l = 0; l < n; ++l) {
+        auto& target = target_of(l);
+        if (r >= within_tile(target.rows())) continue;
+        const Index cols = within_tile(target.cols());
+        auto row = ws.row.head(cols);
+        row.noalias() =
+            out_weight.value.middleCols(r * tile, cols).transpose() * ws.features.col(l);
+        row += out_bias.value.col(0).segment(r * tile, cols);
+        row *= normaliser(target.cols());
+        detail::scatter_tile_row(ws.row, r, tile, target);
+      }
   }
+
+  // Raw (unnormalised) tile column c, rows [0, rows), for many layers at once: out (rows x n) =
+  // the decoder outputs r * tile + c for the feature columns z (d2 x n). One GEMM, used by
+  // GraphHyperNetwork::estimate_all for all layers of one block shape.
+  template <class Features, class Out>
+  void decode_tile_column(Index c, Index rows, const Features& z, Out& out) const {
+    const Eigen::Map<const Matrix<Scalar, d2, Dynamic>, 0, Eigen::OuterStride<>> lhs(
+        out_weight.value.data() + c * d2, d2, rows, Eigen::OuterStride<>(tile * d2));
+    const Eigen::Map<const Vector<Scalar>, 0, Eigen::InnerStride<>> bias(
+        out_bias.value.data() + c, rows, Eigen::InnerStride<>(tile));
+    out.noalias() = lhs.transpose() * z;
+    out.colwise() += bias;
+  }
+
+  static Index within_tile(Index size) { return std::min<Index>(size, tile); }
 
   // Same result as decode(), computing all tile * tile outputs first (the reference's way).
   template <class Target>
@@ -127,24 +147,27 @@ class WeightDecoder {
   // Sizes the gradient workspace for `nodes` weight nodes; call before backward_block.
   static void begin_backward(Index nodes, GradWorkspace& g) { g.feature_grad.resize(d2, nodes); }
 
-  // Accumulates the last Linear's gradients from dL/dtarget and sets feature_grad.col(node).
-  template <class Grad>
-  void backward_block(Index node, const Workspace& ws, const Grad& target_grad, GradWorkspace& g) {
-    const Index rows = std::min<Index>(target_grad.rows(), tile);
-    const Index cols = std::min<Index>(target_grad.cols(), tile);
-    const Scalar scale = normaliser(target_grad.cols());
-    const auto z = ws.features.col(node);
-    auto dz = g.feature_grad.col(node);
-    dz.setZero();
+  // Accumulates the last Linear's gradients from dL/dtarget for the layers l < n (grad_of(l))
+  // and sets feature_grad.col(l); the transpose of decode(), in the same tile-row order.
+  template <class GradOf>
+  void backward_block(Index n, const Workspace& ws, GradOf&& grad_of, GradWorkspace& g) {
+    g.feature_grad.leftCols(n).setZero();
     g.row.resize(tile);
-    for (Index r = 0; r < rows; ++r) {
-      detail::gather_tile_row(target_grad, r, tile, cols, g.row);
-      auto row = g.row.head(cols);
-      row *= scale;
-      out_weight.grad.middleCols(r * tile, cols).noalias() += z * row.transpose();
-      out_bias.grad.col(0).segment(r * tile, cols) += row;
-      dz.noalias() += out_weight.value.middleCols(r * tile, cols) * row;
-    }
+    Index max_rows = 0;
+    for (Index l = 0; l < n; ++l) max_rows = std::max(max_rows, within_tile(grad_of(l).rows()));
+    for (Index r = 0; r < max_rows; ++r)
+      for (Index l = 0; l < n; ++l) {
+        const auto& grad = grad_of(l);
+        if (r >= within_tile(grad.rows())) continue;
+        const Index cols = within_tile(grad.cols());
+        detail::gather_tile_row(grad, r, tile, cols, g.row);
+        auto row = g.row.head(cols);
+        row *= normaliser(grad.cols());
+        out_weight.grad.middleCols(r * tile, cols).noalias() +=
+            ws.features.col(l) * row.transpose();
+        out_bias.grad.col(0).segment(r * tile, cols) += row;
+        g.feature_grad.col(l).noalias() += out_weight.value.middleCols(r * tile, cols) * row;
+      }
   }
 
   // Reference counterpart of backward_block: the full tile * tile output gradient.

@@ -10,9 +10,11 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "nasrl/arch/architecture.hpp"
@@ -81,10 +83,13 @@ class GraphHyperNetwork {
   // Writes the estimated weights of `arch` into policy.weight(i).value / policy.bias(i).value.
   void estimate(const arch::Architecture& arch, EstimateCache& cache, Policy& policy) const {
     forward_features(arch, cache, policy);
-    for (std::size_t l = 0; l < cache.graph_.num_layers(); ++l) {
-      weight_decoder_.decode(static_cast<Index>(l), cache.weights_, policy.weight(l).value);
-      bias_decoder_.decode(static_cast<Index>(l), cache.biases_, policy.bias(l).value);
-    }
+    const auto layers = static_cast<Index>(cache.graph_.num_layers());
+    weight_decoder_.decode(
+        layers, cache.weights_, [&](Index l) -> auto& {
+          return policy.weight(static_cast<std::size_t>(l)).value;
+        });
+    for (Index l = 0; l < layers; ++l)
+      bias_decoder_.decode(l, cache.biases_, policy.bias(static_cast<std::size_t>(l)).value);
   }
 
   [[nodiscard]] Policy estimate(const arch::Architecture& arch) const {
@@ -115,9 +120,7 @@ class GraphHyperNetwork {
     backward_impl(cache, policy, true);
   }
 
-  // Every architecture of `space`, estimated in parallel over `threads` std::threads (one cache
-  // per thread; architecture i goes to thread i % threads, so the result does not depend on the
-  // thread count).
+  // Every architecture of `space`, estimated in parallel over `threads` std::threads.
   [[nodiscard]] std::vector<Policy> estimate_all(const arch::SearchSpace& space,
                                                  int threads = 1) const {
     std::vector<Policy> policies;
@@ -128,7 +131,14 @@ class GraphHyperNetwork {
   }
 
   // The same into existing policies (policies[i] shaped for space[i], e.g. from a previous call),
-  // which saves constructing 2800 networks.
+  // which saves constructing thousands of networks.
+  //
+  // Batched across architectures: first the GNN and the decoder features of every layer (in
+  // parallel over architectures, one cache per thread), then, for every block shape (rows, cols
+  // within one tile) and every tile column, one GEMM over all layers of that shape, so the
+  // decoder's last Linear is read once per shape instead of once per layer. Work is split into
+  // fixed tasks dealt round-robin to the threads, so the result does not depend on the thread
+  // count; it equals estimate() up to float rounding (GEMM vs matrix-vector summation order).
   void estimate_all(const arch::SearchSpace& space, std::vector<Policy>& policies,
                     int threads = 1) const {
     core::require(threads >= 1, "GraphHyperNetwork::estimate_all: threads = ", threads,
@@ -136,17 +146,43 @@ class GraphHyperNetwork {
     core::require(policies.size() == space.size(),
                   "GraphHyperNetwork::estimate_all: ", policies.size(), " policies for a space of ",
                   space.size(), " architectures, expected one each");
-    auto work = [&](std::size_t first, std::size_t stride) {
-      EstimateCache cache;
-      for (std::size_t i = first; i < space.size(); i += stride)
-        estimate(space[i], cache, policies[i]);
-    };
-    const auto n = static_cast<std::size_t>(threads);
-    std::vector<std::thread> pool;
-    pool.reserve(n - 1);
-    for (std::size_t t = 1; t < n; ++t) pool.emplace_back(work, t, n);
-    work(0, n);
-    for (auto& thread : pool) thread.join();
+    const BlockGroups groups = group_layers(space, policies);
+    Matrix<Scalar, Config.decoder_features, Dynamic> features(
+        Config.decoder_features, static_cast<Index>(groups.refs.size()));
+    std::vector<EstimateCache> caches(static_cast<std::size_t>(threads));
+    parallel_for(space.size(), threads, [&](std::size_t i, std::size_t thread) {
+      EstimateCache& cache = caches[thread];
+      forward_features(space[i], cache, policies[i]);
+      const auto layers = static_cast<Index>(cache.graph_.num_layers());
+      for (Index l = 0; l < layers; ++l) {
+        const auto lu = static_cast<std::size_t>(l);
+        bias_decoder_.decode(l, cache.biases_, policies[i].bias(lu).value);
+        features.col(static_cast<Index>(groups.slot[groups.first_slot[i] + lu])) =
+            cache.weights_.features.col(l);
+      }
+    });
+    std::vector<Matrix<Scalar>> buffers(static_cast<std::size_t>(threads));
+    parallel_for(groups.tasks.size(), threads, [&](std::size_t t, std::size_t thread) {
+      const auto [g, c] = groups.tasks[t];
+      const BlockGroup& group = groups.groups[g];
+      auto& buffer = buffers[thread];
+      if (buffer.rows() < group.rows || buffer.cols() < group.count)
+        buffer.resize(Config.max_tile, std::max(buffer.cols(), group.count));
+      auto out = buffer.topLeftCorner(group.rows, group.count);
+      weight_decoder_.decode_tile_column(c, group.rows,
+                                         features.middleCols(group.first, group.count), out);
+      for (Index k = 0; k < group.count; ++k) {
+        const LayerRef& ref = groups.refs[static_cast<std::size_t>(group.first + k)];
+        auto& weight = policies[ref.policy].weight(ref.layer).value;
+        const Scalar scale = Weights::normaliser(weight.cols());
+        const Index tile = Config.max_tile;
+        for (Index j = c; j < weight.cols(); j += tile)
+          for (Index i0 = 0; i0 < weight.rows(); i0 += tile) {
+            const Index h = std::min(tile, weight.rows() - i0);
+            weight.col(j).segment(i0, h) = scale * out.col(k).head(h);
+          }
+      }
+    });
   }
 
   template <class F>
@@ -188,6 +224,71 @@ class GraphHyperNetwork {
     typename Biases::GradWorkspace biases;
     Nodes node_grad;
   };
+
+  struct LayerRef {
+    std::size_t policy = 0;
+    std::size_t layer = 0;
+  };
+  struct BlockGroup {
+    Index rows = 0;   // min(fan_out, tile)
+    Index cols = 0;   // min(fan_in, tile)
+    Index first = 0;  // first slot
+    Index count = 0;
+  };
+  struct BlockGroups {
+    std::vector<LayerRef> refs;           // by slot; the slots of one group are contiguous
+    std::vector<std::size_t> slot;        // slot of (architecture i, layer l) at first_slot[i] + l
+    std::vector<std::size_t> first_slot;  // per architecture
+    std::vector<BlockGroup> groups;
+    std::vector<std::pair<std::size_t, Index>> tasks;  // (group, tile column)
+  };
+
+  // Every layer of every architecture, grouped by block shape; checks the policies' shapes.
+  BlockGroups group_layers(const arch::SearchSpace& space,
+                           const std::vector<Policy>& policies) const {
+    BlockGroups result;
+    const Index tile = Config.max_tile;
+    std::map<std::pair<Index, Index>, std::vector<std::size_t>> by_shape;  // -> flat layer ids
+    std::vector<LayerRef> flat;
+    ArchGraph graph;
+    for (std::size_t i = 0; i < space.size(); ++i) {
+      graph.assign(space[i], obs_dim_, act_dim_);
+      require_policy_shape(graph, policies[i], "GraphHyperNetwork::estimate_all");
+      result.first_slot.push_back(flat.size());
+      for (std::size_t l = 0; l < graph.num_layers(); ++l) {
+        const auto& shape = graph.layer(l);
+        by_shape[{std::min(shape.outputs, tile), std::min(shape.inputs, tile)}].push_back(
+            flat.size());
+        flat.push_back({i, l});
+      }
+    }
+    result.slot.resize(flat.size());
+    for (const auto& [shape, members] : by_shape) {
+      const BlockGroup group{shape.first, shape.second, static_cast<Index>(result.refs.size()),
+                             static_cast<Index>(members.size())};
+      for (std::size_t id : members) {
+        result.slot[id] = result.refs.size();
+        result.refs.push_back(flat[id]);
+      }
+      for (Index c = 0; c < group.cols; ++c) result.tasks.emplace_back(result.groups.size(), c);
+      result.groups.push_back(group);
+    }
+    return result;
+  }
+
+  // f(task, thread) for task < n; task t runs on thread t % threads.
+  template <class F>
+  static void parallel_for(std::size_t n, int threads, F&& f) {
+    const auto count = static_cast<std::size_t>(threads);
+    auto work = [&](std::size_t thread) {
+      for (std::size_t t = thread; t < n; t += count) f(t, thread);
+    };
+    std::vector<std::thread> pool;
+    pool.reserve(count - 1);
+    for (std::size_t thread = 1; thread < count; ++thread) pool.emplace_back(work, thread);
+    work(0);
+    for (auto& thread : pool) thread.join();
+  }
 
   static Index checked_dim(Index dim, const char* name) {
     core::require(dim > 0, "GraphHyperNetwork: ", name, " = ", dim, ", expected a positive size");
@@ -250,14 +351,19 @@ class GraphHyperNetwork {
     const auto layers = static_cast<Index>(cache.graph_.num_layers());
     Weights::begin_backward(layers, s.weights);
     Biases::begin_backward(layers, s.biases);
-    for (Index l = 0; l < layers; ++l) {
-      const auto lu = static_cast<std::size_t>(l);
-      if (full_decode)
-        weight_decoder_.backward_full(l, cache.weights_, policy.weight(lu).grad, s.weights);
-      else
-        weight_decoder_.backward_block(l, cache.weights_, policy.weight(lu).grad, s.weights);
-      bias_decoder_.backward_block(l, cache.biases_, policy.bias(lu).grad, s.biases);
+    if (full_decode) {
+      for (Index l = 0; l < layers; ++l)
+        weight_decoder_.backward_full(l, cache.weights_,
+                                      policy.weight(static_cast<std::size_t>(l)).grad, s.weights);
+    } else {
+      weight_decoder_.backward_block(
+          layers, cache.weights_,
+          [&](Index l) -> const auto& { return policy.weight(static_cast<std::size_t>(l)).grad; },
+          s.weights);
     }
+    for (Index l = 0; l < layers; ++l)
+      bias_decoder_.backward_block(l, cache.biases_, policy.bias(static_cast<std::size_t>(l)).grad,
+                                   s.biases);
     weight_decoder_.backward_features(cache.weight_nodes_, cache.weights_, s.weights);
     bias_decoder_.backward_features(cache.bias_nodes_, cache.biases_, s.biases);
     s.node_grad.setZero(Config.hidden, static_cast<Index>(cache.graph_.num_nodes()));
