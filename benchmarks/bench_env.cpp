@@ -1,8 +1,8 @@
 // Environment throughput (issue 4): control steps per second for one environment and for
 // VecEnv<E> with 64 environments on 1 and 2 threads, for Pendulum and the Bullet quadrotor.
 // Baseline measured in the same run: a bare Bullet world with the quadrotor's setup (one box
-// btRigidBody, a static plane, the same broadphase and solver) stepped twice per control step with
-// a hover force and nothing else - the cost floor of the physics alone.
+// btRigidBody with CCD, the static floor slab, the same broadphase and solver) stepped twice per
+// control step with a hover force and nothing else - the cost floor of the physics alone.
 // Quadrotor policies: "flying" is the scripted HoverController (thrust noise on, the scenario
 // mixture: the regime of a trained policy); "random" is uniform random actions, which put the
 // drone on the floor within a second (the regime of early training: resting contact solving).
@@ -10,7 +10,6 @@
 #include <benchmark/benchmark.h>
 
 #include <btBulletDynamicsCommon.h>
-
 
 #include "nasrl/core/rng.hpp"
 #include "nasrl/env/bullet/quadrotor.hpp"
@@ -75,13 +74,18 @@ void BM_BareBulletTwoSubsteps(benchmark::State& state) {
   btDiscreteDynamicsWorld world(&dispatcher, &broadphase, &solver, &collision);
   world.setGravity(btVector3(0, 0, -d.gravity));
   world.getSolverInfo().m_numIterations = 4;
-  btStaticPlaneShape plane(btVector3(0, 0, 1), 0);
-  btRigidBody floor(btRigidBody::btRigidBodyConstructionInfo(0.0, nullptr, &plane));
+  btBoxShape slab(btVector3(6, 6, 0.5));
+  btRigidBody floor(btRigidBody::btRigidBodyConstructionInfo(0.0, nullptr, &slab));
+  btTransform below = btTransform::getIdentity();
+  below.setOrigin(btVector3(0, 0, -0.5));
+  floor.setWorldTransform(below);
   btBoxShape box(btVector3(0.045, 0.045, 0.01));
   box.setMargin(0.001);
   btRigidBody body(btRigidBody::btRigidBodyConstructionInfo(
       d.mass, nullptr, &box, btVector3(d.inertia.x(), d.inertia.y(), d.inertia.z())));
   body.setActivationState(DISABLE_DEACTIVATION);
+  body.setCcdMotionThreshold(0.01);
+  body.setCcdSweptSphereRadius(0.01);
   world.addRigidBody(&floor);
   world.addRigidBody(&body);
   btTransform start;

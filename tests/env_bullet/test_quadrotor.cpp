@@ -459,3 +459,21 @@ TEST_CASE("sensor noise perturbs the observation, never the state or the reward"
   }
   CHECK(std::sqrt(squared_error / (3 * steps)) == Approx(0.01).epsilon(0.15));
 }
+
+TEST_CASE("fast crashes stop at the floor instead of sinking into it", "[env][quadrotor]") {
+  for (double speed : {5.0, 10.0, 20.0}) {
+    Quadrotor quad(quiet_static());
+    quad.reset(3);
+    quad.set_state({0, 0, 0.5}, {1, 0, -speed}, Eigen::Matrix3d::Identity(),
+                   Eigen::Vector3d::Zero());
+    double lowest = 1.0;
+    for (int t = 0; t < 100; ++t) {
+      quad.step(Action::Constant(-1.0));
+      lowest = std::min(lowest, quad.position().z());
+    }
+    INFO("impact at " << speed << " m/s");
+    CHECK(lowest > -0.03);  // the centre 1 cm above the box's bottom face: < 4 cm penetration
+    CHECK(quad.position().z() == Approx(0.01).margin(2e-3));
+    CHECK(quad.crashed());
+  }
+}

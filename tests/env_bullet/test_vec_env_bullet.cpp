@@ -120,7 +120,9 @@ TEST_CASE("stepping quadrotors allocates nothing in Bullet, crashes and resets i
   };
   run(150);  // warm-up: first contacts, first auto-reset
   const long before = bullet_allocations.load();
-  run(400);
+  run(200);
+  envs.env(1).set_state({0, 0, 0.6}, {2, 0, -12}, Eigen::Matrix3d::Identity(), {0, 8, 0});  // CCD
+  run(200);
   const long allocations = bullet_allocations.load() - before;
   btAlignedAllocSetCustom(nullptr, nullptr);
   const auto episodes = envs.take_finished_episodes();

@@ -1,6 +1,6 @@
 #pragma once
 // bullet::Quadrotor: a Crazyflie-class quadrotor as one Bullet btRigidBody above a static floor
-// plane, modelled after QuadSwarm (the simulator HyperPPO trained on, seed 000 §IV-D) and
+// slab, modelled after QuadSwarm (the simulator HyperPPO trained on, seed 000 §IV-D) and
 // design.md §9.
 //
 // Motor layout (QuadSwarm / Crazyflie firmware order, body frame x forward, y left, z up):
@@ -23,7 +23,10 @@
 // step as QuadSwarm uses): -dt * (|goal - pos| + 0.05 |a| + 1.0 on_floor + orient + 0.1 |omega|),
 // orient = 1 on the floor and -R22 otherwise (QuadSwarm's choice), |a| of the clipped action.
 //
-// Floor: a real Bullet contact (box vs static plane, friction 0.6). Touching it sets on_floor for
+// Floor: a real Bullet contact (box vs a static 12 x 12 x 1 m box slab whose top is z = 0,
+// friction 0.6; a slab rather than btStaticPlaneShape because its finite bounding box lets the
+// broadphase skip the narrowphase in flight, and box-box contact gives the full contact patch
+// at once). CCD stops fast crashes at the surface. Touching it sets on_floor for
 // that step and latches `crashed` for the episode; like QuadSwarm the episode goes on (the drone
 // may take off again) unless Config::end_episode_on_crash. Walls and ceiling of the 10 x 10 x 10
 // room (x, y in [-5, 5], z in [0, 10]) clamp the position and cancel the outward velocity, as
@@ -316,21 +319,61 @@ class Quadrotor {
   [[nodiscard]] const Config& config() const { return config_; }
 
  private:
+  // Bullet's solver and world grow their scratch arrays on first use; reserving them for far more
+  // contacts than one box on a slab can make keeps every later step free of allocations.
+  static constexpr int reserved_contacts = 32;
+  struct ReservedSolver : btSequentialImpulseConstraintSolver {
+    ReservedSolver() {
+      m_tmpSolverBodyPool.reserve(reserved_contacts);
+      m_tmpSolverContactConstraintPool.reserve(reserved_contacts);
+      m_tmpSolverNonContactConstraintPool.reserve(reserved_contacts);
+      m_tmpSolverContactFrictionConstraintPool.reserve(reserved_contacts);
+      m_tmpSolverContactRollingFrictionConstraintPool.reserve(reserved_contacts);
+      m_orderTmpConstraintPool.reserve(reserved_contacts);
+      m_orderNonContactConstraintPool.reserve(reserved_contacts);
+      m_orderFrictionConstraintPool.reserve(reserved_contacts);
+      m_tmpConstraintSizesPool.reserve(reserved_contacts);
+    }
+  };
+  struct ReservedWorld : btDiscreteDynamicsWorld {
+    using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+    void reserve() {
+      m_predictiveManifolds.reserve(reserved_contacts);
+      m_sortedConstraints.reserve(reserved_contacts);
+    }
+
+   protected:
+    // Bullet's version empties the CCD manifold list with clear(), which frees it, so every
+    // fast approach to the floor would allocate it again; this one keeps the capacity.
+    void createPredictiveContacts(btScalar time_step) override {
+      for (int i = 0; i < m_predictiveManifolds.size(); ++i)
+        m_dispatcher1->releaseManifold(m_predictiveManifolds[i]);
+      m_predictiveManifolds.resize(0);
+      if (m_nonStaticRigidBodies.size() > 0)
+        createPredictiveContactsInternal(&m_nonStaticRigidBodies[0], m_nonStaticRigidBodies.size(),
+                                         time_step);
+    }
+  };
+
   // The Bullet objects; members are destroyed in reverse order, the world first.
   struct Physics {
     explicit Physics(const QuadrotorDynamics& d)
         : collision_config(small_pools()),
           dispatcher(std::make_unique<btCollisionDispatcher>(&collision_config)),
-          floor_shape(btVector3(0, 0, 1), 0),
+          floor_shape(btVector3(room_half_width + 1.0, room_half_width + 1.0, floor_thickness / 2)),
           body_shape(to_bt(d.collision_half_extents)) {
-      world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), &broadphase, &solver,
-                                                        &collision_config);
+      world = std::make_unique<ReservedWorld>(dispatcher.get(), &broadphase, &solver,
+                                              &collision_config);
+      world->reserve();
       world->setGravity(btVector3(0, 0, -d.gravity));
       // Only the floor contact needs the solver; 4 iterations rest the box as still as the
       // default 10 (see the floor test) at 60 % of the cost.
       world->getSolverInfo().m_numIterations = 4;
       floor = std::make_unique<btRigidBody>(
           btRigidBody::btRigidBodyConstructionInfo(0.0, nullptr, &floor_shape));
+      btTransform floor_pose = btTransform::getIdentity();
+      floor_pose.setOrigin(btVector3(0, 0, -floor_thickness / 2));
+      floor->setWorldTransform(floor_pose);
       floor->setFriction(1.0);
       floor->setRestitution(0.0);
       // Bullet's default 4 cm margin would swallow a 1 cm thick box; the box keeps its outer size.
@@ -340,14 +383,29 @@ class Quadrotor {
       body->setActivationState(DISABLE_DEACTIVATION);
       body->setFriction(floor_friction);
       body->setRestitution(0.0);
+      // Continuous collision: a crash at up to ~25 m/s (full thrust, upside down) would
+      // otherwise sink the 2 cm thin box deep into the floor within one substep.
+      body->setCcdMotionThreshold(d.collision_half_extents.z());
+      body->setCcdSweptSphereRadius(d.collision_half_extents.z());
       world->addRigidBody(floor.get());
       world->addRigidBody(body.get());
-      // Rest the box flat on the floor for a moment: a full box-plane manifold (four contacts)
-      // grows Bullet's solver arrays to their final size here, not at some later crash.
-      btTransform resting = btTransform::getIdentity();
-      resting.setOrigin(btVector3(0, 0, d.collision_half_extents.z()));
-      body->setCenterOfMassTransform(resting);
-      for (int s = 0; s < warm_up_substeps; ++s) world->stepSimulation(physics_dt, 0, physics_dt);
+      // Exercise the largest contact sets once, so that Bullet's solver and manifold arrays
+      // reach their final size here rather than at some later crash: the box resting flat on
+      // the floor (a full manifold of four contacts), then dropped at 10 m/s from just above it
+      // (a CCD predictive contact, created only while the floor pair holds no contact, next to
+      // the landing's own contacts).
+      btTransform pose = btTransform::getIdentity();
+      for (int s = 0; s < 2 * warm_up_substeps; ++s) {
+        const bool dropping = s >= warm_up_substeps;
+        if (dropping || s == 0) {
+          pose.setOrigin(btVector3(0, 0, d.collision_half_extents.z() + (dropping ? 0.04 : 0.0)));
+          body->setCenterOfMassTransform(pose);
+          body->setLinearVelocity(btVector3(0, 0, dropping ? -10.0 : 0.0));
+          world->getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(
+              body->getBroadphaseHandle(), dispatcher.get());
+        }
+        world->stepSimulation(physics_dt, 0, physics_dt);
+      }
     }
     ~Physics() {
       world->removeRigidBody(body.get());
@@ -356,7 +414,8 @@ class Quadrotor {
     Physics(const Physics&) = delete;
     Physics& operator=(const Physics&) = delete;
 
-    static constexpr int warm_up_substeps = 20;
+    static constexpr int warm_up_substeps = 10;
+    static constexpr double floor_thickness = 1.0;
 
     // Two bodies need a handful of manifolds and algorithms, not Bullet's default pools of 4096
     // (megabytes per environment).
@@ -370,12 +429,12 @@ class Quadrotor {
     btDefaultCollisionConfiguration collision_config;
     std::unique_ptr<btCollisionDispatcher> dispatcher;
     btSimpleBroadphase broadphase{4};
-    btSequentialImpulseConstraintSolver solver;
-    btStaticPlaneShape floor_shape;
+    ReservedSolver solver;
+    btBoxShape floor_shape;
     btBoxShape body_shape;
     std::unique_ptr<btRigidBody> floor;
     std::unique_ptr<btRigidBody> body;
-    std::unique_ptr<btDiscreteDynamicsWorld> world;
+    std::unique_ptr<ReservedWorld> world;
   };
 
   static btVector3 to_bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
