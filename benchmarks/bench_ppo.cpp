@@ -4,7 +4,10 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <nasrl/arch/search_space.hpp>
+#include <nasrl/env/bullet/quadrotor.hpp>
 #include <nasrl/env/pendulum.hpp>
+#include <nasrl/rl/hyper_ppo.hpp>
 #include <nasrl/rl/ppo.hpp>
 
 using namespace nasrl;
@@ -53,6 +56,71 @@ BENCHMARK(BM_PpoPendulumTimeToMinus200)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
+
+// Quadrotor training throughput with the reference layout (128 envs, rollout 64, 2 epochs,
+// 4 minibatches); PPO with a 64-64 policy and HyperPPO with M = 16 over the 2800-architecture
+// space, same everything else. Reported as env steps/s and seconds per 1 M env steps.
+rl::PpoConfig quadrotor_config(int threads) {
+  rl::PpoConfig config;
+  config.num_envs = 128;
+  config.rollout_steps = 64;
+  config.env_threads = threads;
+  config.meta_batch = 16;
+  config.progress = false;
+  return config;
+}
+
+template <class Make>
+void run_training(benchmark::State& state, Make&& make) {
+  const long steps_per_run = 8 * quadrotor_config(1).samples_per_iteration();
+  long steps = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto trainer = make();
+    trainer->train(quadrotor_config(1).samples_per_iteration());  // warm-up: buffers, pages
+    state.ResumeTiming();
+    trainer->train(trainer->env_steps() + steps_per_run);
+    steps += steps_per_run;
+  }
+  state.counters["env_steps/s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["s_per_1M_steps"] = benchmark::Counter(
+      static_cast<double>(steps) / 1e6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+using Quad = env::bullet::Quadrotor;
+
+void BM_PpoQuadrotor(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  env::VecEnv<Quad> envs(128, 1, threads,
+                         env::bullet::QuadrotorConfig::only(env::bullet::Scenario::static_goal));
+  run_training(state, [&] {
+    return std::make_unique<rl::Ppo<Quad>>(quadrotor_config(threads), envs, core::Rng{1});
+  });
+}
+BENCHMARK(BM_PpoQuadrotor)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
+void BM_HyperPpoQuadrotor(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  static const auto space = arch::SearchSpace::mlp();
+  env::VecEnv<Quad> envs(128, 1, threads,
+                         env::bullet::QuadrotorConfig::only(env::bullet::Scenario::static_goal));
+  run_training(state, [&] {
+    return std::make_unique<rl::HyperPpo<Quad>>(quadrotor_config(threads), space, envs,
+                                                core::Rng{1});
+  });
+}
+BENCHMARK(BM_HyperPpoQuadrotor)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -45,6 +45,16 @@ class Adam {
     (models.visit_params([&](auto& param) { update(param, correction1, correction2); }), ...);
   }
 
+  // step() that also zeroes every gradient in the same pass over memory, for loops that
+  // accumulate fresh gradients after each step.
+  template <class... Models>
+  void step_and_zero_grad(Models&... models) {
+    ++steps_;
+    const double correction1 = 1.0 - std::pow(config_.beta1, static_cast<double>(steps_));
+    const double correction2 = 1.0 - std::pow(config_.beta2, static_cast<double>(steps_));
+    (models.visit_params([&](auto& param) { update(param, correction1, correction2, true); }), ...);
+  }
+
   // Update of one parameter with this optimiser's step count; for parameters that are only
   // sometimes part of a step (a per-architecture log-std), call after step() of the rest.
   template <class P>
@@ -68,20 +78,32 @@ class Adam {
   }
 
  private:
+  // One pass per cache-sized chunk: the moment, value and gradient arrays are each read once
+  // from memory (the GHN's 8.4 M-entry decoder makes this loop memory-bound).
   template <class P>
-  void update(P& param, double correction1, double correction2) {
+  void update(P& param, double correction1, double correction2, bool zero_grad = false) {
     using S = typename P::scalar_type;
+    using Chunk = Eigen::Map<Eigen::Array<S, Eigen::Dynamic, 1>>;
     const S b1 = static_cast<S>(config_.beta1);
     const S b2 = static_cast<S>(config_.beta2);
-    param.adam_m = b1 * param.adam_m + (S(1) - b1) * param.grad;
-    param.adam_v = b2 * param.adam_v + (S(1) - b2) * param.grad.cwiseAbs2();
     const S step_size = static_cast<S>(config_.learning_rate / correction1);
-    const S root_correction2 = static_cast<S>(std::sqrt(correction2));
+    const S inv_root_correction2 = static_cast<S>(1.0 / std::sqrt(correction2));
     const S epsilon = static_cast<S>(config_.epsilon);
-    if (config_.weight_decay > 0)
-      param.value *= S(1) - static_cast<S>(config_.learning_rate * config_.weight_decay);
-    param.value.array() -= step_size * param.adam_m.array() /
-                           (param.adam_v.array().sqrt() / root_correction2 + epsilon);
+    const S decay = static_cast<S>(1.0 - config_.learning_rate * config_.weight_decay);
+    constexpr Index chunk = 1024;
+    const Index size = param.size();
+    for (Index begin = 0; begin < size; begin += chunk) {
+      const Index n = std::min(chunk, size - begin);
+      Chunk grad(param.grad.data() + begin, n);
+      Chunk m(param.adam_m.data() + begin, n);
+      Chunk v(param.adam_v.data() + begin, n);
+      Chunk value(param.value.data() + begin, n);
+      m = b1 * m + (S(1) - b1) * grad;
+      v = b2 * v + (S(1) - b2) * grad.square();
+      if (config_.weight_decay > 0) value *= decay;
+      value -= step_size * m / (v.sqrt() * inv_root_correction2 + epsilon);
+      if (zero_grad) grad.setZero();
+    }
   }
 
   AdamConfig config_;

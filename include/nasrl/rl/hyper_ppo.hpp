@@ -78,10 +78,10 @@ class GhnActor {
     ghn_.visit_params(f);
   }
   void save(core::CheckpointWriter& writer, const std::string& prefix) {
-    writer.add_params(prefix + "/ghn", ghn_);
+    ghn_.save(writer, prefix + "/ghn");
   }
   void load(const core::CheckpointReader& reader, const std::string& prefix) {
-    reader.read_params(prefix + "/ghn", ghn_);
+    ghn_.load(reader, prefix + "/ghn");
   }
 
   Ghn& ghn() { return ghn_; }

@@ -341,6 +341,8 @@ class Trainer {
         for (Index i = 0; i < chunk_; ++i)
           samples[k++] = t * envs_count_ + static_cast<Index>(m) * chunk_ + i;
     }
+    // Gradients start at zero; each Adam step zeroes them again in its pass over memory.
+    core::zero_grad(actor_, critic_, log_std_);
     IterationStats stats;
     PpoLossStats sum;
     double grad_norm_sum = 0;
@@ -349,7 +351,6 @@ class Trainer {
       for (auto& samples : group_samples_) rng_.shuffle(samples.begin(), samples.end());
       for (int j = 0; j < config_.minibatches; ++j) {
         gather_minibatch(j);
-        core::zero_grad(actor_, critic_, log_std_);
         PpoLossStats minibatch;
         for (std::size_t m = 0; m < groups_; ++m) {
           actor_.refresh(m);
@@ -381,7 +382,7 @@ class Trainer {
                   << "; training stopped, the last checkpoint is kept";
           throw TrainingDiverged(message.str());
         }
-        adam_.step(actor_, critic_, log_std_);
+        adam_.step_and_zero_grad(actor_, critic_, log_std_);
         if (config_.kl_adaptive) adapt_learning_rate(minibatch.approx_kl);
         sum += minibatch;
         grad_norm_sum += norm;
