@@ -37,7 +37,7 @@ Rollout rollout(Index n, int threads, int steps) {
   return r;
 }
 
-// Throws from step when it receives the action 0.75, to test propagation out of worker threads.
+// Throws from step for actions above 0.7, to test propagation out of worker threads.
 class ThrowingEnv {
  public:
   static constexpr int obs_dim = 1;
@@ -49,7 +49,7 @@ class ThrowingEnv {
   explicit ThrowingEnv(const Config&) {}
   Observation reset(std::uint64_t) { return Observation::Zero(); }
   env::Step<1, Info> step(const Action& action) {
-    core::require(action[0] != 0.75, "ThrowingEnv: refused action 0.75");
+    core::require(action[0] <= 0.7, "ThrowingEnv: refused action ", action[0]);
     return {};
   }
   [[nodiscard]] int max_episode_steps() const { return 10; }
@@ -140,12 +140,15 @@ TEST_CASE("VecEnv rejects bad actions and bad sizes", "[env][vec_env]") {
 }
 
 TEST_CASE("VecEnv propagates an exception thrown on a worker thread", "[env][vec_env]") {
-  VecEnv<ThrowingEnv> envs(4, 1, 2);  // envs 2 and 3 run on the worker
-  envs.reset();
-  Matrix<double, 1, Dynamic> actions = Matrix<double, 1, Dynamic>::Zero(1, 4);
-  actions(0, 3) = 0.75;
-  CHECK_THROWS_WITH(envs.step(actions), Catch::Contains("refused action 0.75"));
-  actions(0, 3) = 0.0;
-  envs.reset();
-  CHECK_NOTHROW(envs.step(actions));
+  for (int threads : {1, 2, 3}) {
+    VecEnv<ThrowingEnv> envs(40, 1, threads);
+    envs.reset();
+    Matrix<double, 1, Dynamic> actions = Matrix<double, 1, Dynamic>::Zero(1, 40);
+    actions(0, 37) = 0.9;
+    actions(0, 21) = 0.75;  // the lowest failing env is reported, whichever thread ran it
+    CHECK_THROWS_WITH(envs.step(actions), Catch::Contains("refused action 0.75"));
+    actions.setZero();
+    envs.reset();
+    CHECK_NOTHROW(envs.step(actions));
+  }
 }

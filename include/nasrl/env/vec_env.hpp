@@ -4,10 +4,11 @@
 //
 // Determinism: env i draws the seed of each new episode from its own stream
 // core::Rng(seed).split(i), and every env is stepped by exactly one thread per step, so results
-// are bitwise identical for any thread count. Thread t steps the contiguous block of envs
-// [t*n/T, (t+1)*n/T); the calling thread steps block 0 itself and T-1 workers, created once in
-// the constructor, step the others. Workers spin briefly and then sleep on an atomic wait, so
-// an idle pool costs no CPU.
+// are bitwise identical for any thread count. The calling thread and T-1 workers (created once in
+// the constructor) repeatedly claim the next contiguous chunk of about n/(8T) envs from a shared
+// counter, so a thread that the OS delays (a shared machine) leaves its share to the others
+// instead of stalling the step. Workers spin briefly and then sleep on an atomic wait, so an idle
+// pool costs no CPU.
 //
 // Flags are std::vector<char> (1 = true) rather than std::vector<bool> so that threads may write
 // neighbouring entries concurrently.
@@ -63,6 +64,7 @@ class VecEnv {
         episode_length_(static_cast<std::size_t>(n), 0) {
     core::require(n >= 1, "VecEnv: n = ", n, " environments, expected n >= 1");
     core::require(threads >= 1, "VecEnv: threads = ", threads, ", expected threads >= 1");
+    core::require(n < (Index{1} << 31), "VecEnv: n = ", n, ", expected fewer than 2^31 envs");
     const core::Rng root(seed);
     envs_.reserve(static_cast<std::size_t>(n));
     episode_seeds_.reserve(static_cast<std::size_t>(n));
@@ -74,25 +76,26 @@ class VecEnv {
     observations_.setZero();
     final_observations_.setZero();
     actions_.setZero();
-    blocks_ = static_cast<int>(std::min<Index>(threads, n));
-    errors_.resize(static_cast<std::size_t>(blocks_));
-    workers_.reserve(static_cast<std::size_t>(blocks_ - 1));
-    for (int block = 1; block < blocks_; ++block)
-      workers_.emplace_back([this, block] { worker_loop(block); });
+    threads_ = static_cast<int>(std::min<Index>(threads, n));
+    chunk_ = std::max<Index>(1, n / (8 * threads_));
+    errors_.resize(static_cast<std::size_t>(threads_));
+    workers_.reserve(static_cast<std::size_t>(threads_ - 1));
+    for (int slot = 1; slot < threads_; ++slot)
+      workers_.emplace_back([this, slot] { worker_loop(slot); });
   }
 
   VecEnv(const VecEnv&) = delete;
   VecEnv& operator=(const VecEnv&) = delete;
 
   ~VecEnv() {
-    stopping_.store(true, std::memory_order_relaxed);
+    stopping_.store(true, std::memory_order_release);
     generation_.fetch_add(1, std::memory_order_release);
     generation_.notify_all();
     for (auto& worker : workers_) worker.join();
   }
 
   [[nodiscard]] Index size() const { return static_cast<Index>(envs_.size()); }
-  [[nodiscard]] int threads() const { return blocks_; }
+  [[nodiscard]] int threads() const { return threads_; }
 
   // Starts a new episode in every environment; returns the first observations (obs_dim x n).
   const Observations& reset() {
@@ -157,30 +160,66 @@ class VecEnv {
 
   void run(Job job) {
     job_ = job;
-    if (blocks_ > 1) {
-      pending_.store(blocks_ - 1, std::memory_order_relaxed);
-      generation_.fetch_add(1, std::memory_order_release);
-      generation_.notify_all();
+    const std::uint32_t generation = generation_.load(std::memory_order_relaxed) + 1;
+    completed_.store(0, std::memory_order_relaxed);
+    claims_.store(std::uint64_t{generation} << 32, std::memory_order_relaxed);
+    generation_.store(generation, std::memory_order_release);  // publishes all of the above
+    if (threads_ > 1) generation_.notify_all();
+    work(0, generation);
+    // Wait only for chunks other threads have claimed; a worker that has not woken up yet
+    // finds nothing left to claim and is not waited for.
+    Index done = completed_.load(std::memory_order_acquire);
+    for (int spin = 0; done != size() && spin < spin_iterations; ++spin)
+      done = completed_.load(std::memory_order_acquire);
+    while (done != size()) {
+      completed_.wait(done, std::memory_order_acquire);
+      done = completed_.load(std::memory_order_acquire);
     }
-    run_block(0);
-    if (blocks_ > 1) wait_for_workers();
-    for (auto& error : errors_)
-      if (error) std::rethrow_exception(std::exchange(error, nullptr));
+    // The failure of the lowest env index, whichever thread met it.
+    Failure* first = nullptr;
+    for (auto& failure : errors_)
+      if (failure.error && (first == nullptr || failure.env < first->env)) first = &failure;
+    if (first == nullptr) return;
+    const std::exception_ptr error = std::exchange(first->error, nullptr);
+    for (auto& failure : errors_) failure.error = nullptr;
+    std::rethrow_exception(error);
   }
 
-  void run_block(int block) {
-    const Index n = size();
-    const Index begin = block * n / blocks_;
-    const Index end = (block + 1) * n / blocks_;
-    try {
+  // Claims the next chunk [begin, end) of this generation; false once the generation is done
+  // or over (a worker that woke up late must not take part in a later generation's chunks).
+  bool claim(std::uint32_t generation, Index& begin, Index& end) {
+    std::uint64_t current = claims_.load(std::memory_order_relaxed);
+    for (;;) {
+      if (static_cast<std::uint32_t>(current >> 32) != generation) return false;
+      begin = static_cast<Index>(current & 0xffffffffu);
+      if (begin >= size()) return false;
+      end = std::min(begin + chunk_, size());
+      const std::uint64_t next =
+          (std::uint64_t{generation} << 32) | static_cast<std::uint64_t>(end);
+      if (claims_.compare_exchange_weak(current, next, std::memory_order_relaxed)) return true;
+    }
+  }
+
+  // Runs chunks of envs until none is left; an exception stops this thread's env loop but its
+  // chunk still counts as completed, so the caller never hangs.
+  void work(int slot, std::uint32_t generation) {
+    Index begin = 0, end = 0;
+    while (claim(generation, begin, end)) {
       for (Index i = begin; i < end; ++i) {
-        if (job_ == Job::reset)
-          observations_.col(i) = start_episode(i);
-        else
-          step_one(i);
+        try {
+          if (job_ == Job::reset)
+            observations_.col(i) = start_episode(i);
+          else
+            step_one(i);
+        } catch (...) {
+          auto& failure = errors_[static_cast<std::size_t>(slot)];
+          if (!failure.error) failure = {i, std::current_exception()};
+          break;
+        }
       }
-    } catch (...) {
-      errors_[static_cast<std::size_t>(block)] = std::current_exception();
+      const Index count = end - begin;
+      if (completed_.fetch_add(count, std::memory_order_acq_rel) + count == size())
+        completed_.notify_one();
     }
   }
 
@@ -207,7 +246,7 @@ class VecEnv {
     }
   }
 
-  void worker_loop(int block) {
+  void worker_loop(int slot) {
     std::uint32_t seen = 0;
     for (;;) {
       std::uint32_t current = generation_.load(std::memory_order_acquire);
@@ -218,19 +257,8 @@ class VecEnv {
         current = generation_.load(std::memory_order_acquire);
       }
       seen = current;
-      if (stopping_.load(std::memory_order_relaxed)) return;
-      run_block(block);
-      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) pending_.notify_one();
-    }
-  }
-
-  void wait_for_workers() {
-    int left = pending_.load(std::memory_order_acquire);
-    for (int spin = 0; left != 0 && spin < spin_iterations; ++spin)
-      left = pending_.load(std::memory_order_acquire);
-    while (left != 0) {
-      pending_.wait(left, std::memory_order_acquire);
-      left = pending_.load(std::memory_order_acquire);
+      if (stopping_.load(std::memory_order_acquire)) return;
+      work(slot, current);
     }
   }
 
@@ -251,11 +279,18 @@ class VecEnv {
   std::vector<int> episode_length_;
   std::vector<EpisodeRecord<Info>> finished_;
 
-  int blocks_ = 1;
+  struct Failure {
+    Index env = 0;
+    std::exception_ptr error;
+  };
+
+  int threads_ = 1;
+  Index chunk_ = 1;
   Job job_ = Job::reset;
-  std::vector<std::exception_ptr> errors_;
+  std::vector<Failure> errors_;  // one slot per thread
   std::atomic<std::uint32_t> generation_{0};
-  std::atomic<int> pending_{0};
+  std::atomic<std::uint64_t> claims_{0};  // generation << 32 | next unclaimed env
+  std::atomic<Index> completed_{0};       // envs of this generation done
   std::atomic<bool> stopping_{false};
   std::vector<std::thread> workers_;  // last member: started after, and joined before, the rest
 };
