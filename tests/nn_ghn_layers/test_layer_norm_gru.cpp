@@ -1,3 +1,5 @@
+#include "eigen_malloc_probe.hpp"  // must precede every Eigen include
+
 #include <catch2/catch.hpp>
 #include <nasrl/nn/gradient_check.hpp>
 #include <nasrl/nn/gru_cell.hpp>

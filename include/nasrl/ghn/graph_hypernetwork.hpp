@@ -45,8 +45,10 @@ class GraphHyperNetwork {
   using Biases = BiasDecoder<Scalar, Config>;
   using Nodes = Matrix<Scalar, Config.hidden, Dynamic>;
 
-  // The forward state of one architecture's estimate; reuse it across calls (it keeps its
-  // storage) and give each thread its own.
+  // The forward state of one architecture's estimate; reuse it across calls and give each thread
+  // its own. Its sizes depend only on the depth, so reusing it for architectures of one depth
+  // allocates nothing after the first call (keep one cache per sampled architecture, or per
+  // depth, in a training loop).
   class EstimateCache {
    public:
     [[nodiscard]] const ArchGraph& graph() const { return graph_; }
@@ -347,7 +349,11 @@ class GraphHyperNetwork {
   void backward_impl(const EstimateCache& cache, const Policy& policy, bool full_decode) {
     core::require(cache.valid_, "GraphHyperNetwork::backward: the cache holds no estimate");
     require_policy_shape(cache.graph_, policy, "GraphHyperNetwork::backward");
-    auto& s = scratch_;
+    // One scratch per layer count: every size in it depends only on that count, so backward
+    // allocates nothing once each depth has been seen.
+    const std::size_t depth_slot = cache.graph_.num_layers();
+    if (scratch_.size() <= depth_slot) scratch_.resize(depth_slot + 1);
+    auto& s = scratch_[depth_slot];
     const auto layers = static_cast<Index>(cache.graph_.num_layers());
     Weights::begin_backward(layers, s.weights);
     Biases::begin_backward(layers, s.biases);
@@ -380,7 +386,7 @@ class GraphHyperNetwork {
   Gnn gnn_;
   Weights weight_decoder_;
   Biases bias_decoder_;
-  BackwardScratch scratch_;
+  std::vector<BackwardScratch> scratch_;
 };
 
 }  // namespace nasrl::ghn
