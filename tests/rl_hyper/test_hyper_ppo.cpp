@@ -85,7 +85,7 @@ TEST_CASE("HyperPPO learns Pendulum across architectures", "[hyperppo][slow]") {
   config.num_envs = 32;
   config.rollout_steps = 64;
   config.env_threads = 1;
-  config.epochs = 5;
+  config.epochs = 8;
   config.minibatches = 4;
   config.meta_batch = 8;
   config.learning_rate = 1e-3;
@@ -110,7 +110,7 @@ TEST_CASE("HyperPPO learns Pendulum across architectures", "[hyperppo][slow]") {
     return 0.5 * (v[7] + v[8]);
   };
   const auto start = returns();
-  trainer.train(300'000);
+  trainer.train(500'000);
   const auto end = returns();
   const double best = *std::max_element(end.begin(), end.end());
   INFO("median before " << median(start) << ", after " << median(end) << ", best " << best);

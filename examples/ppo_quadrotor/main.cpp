@@ -1,0 +1,117 @@
+// ppo_quadrotor — regular PPO with one fixed MLP on the Bullet quadrotor: the baseline that
+// HyperPPO is compared with.
+//   ppo_quadrotor --hidden 64 64 --steps 20000000 --scenario static_goal --out runs/ppo
+// Outputs in --out: config.json, train.csv, learning_curve.png, results.json (deterministic
+// evaluation: mean return, distance to the goal over the last 5 s, crash rate), checkpoint.ckpt.
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "nasrl/env/bullet/quadrotor.hpp"
+#include "nasrl/eval/evaluate.hpp"
+#include "nasrl/rl/config_json.hpp"
+#include "nasrl/rl/ppo.hpp"
+
+namespace fs = std::filesystem;
+using namespace nasrl;
+using Quad = env::bullet::Quadrotor;
+
+int main(int argc, char** argv) {
+  rl::PpoConfig config;
+  long steps = 10'000'000;
+  std::string scenario = "static_goal", out_dir = "out/ppo_quadrotor", resume, config_json;
+  int eval_episodes = 20;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--config") config_json = argv[i + 1];
+  CLI::App app{"Regular PPO with a fixed MLP policy on the Bullet quadrotor."};
+  app.add_option("--config", config_json, "PpoConfig JSON (flags override it)");
+  app.add_option("--steps", steps, "environment steps")->capture_default_str();
+  app.add_option("--scenario", scenario, "static_goal, dynamic_goal, lissajous, bezier or mix")
+      ->capture_default_str();
+  app.add_option("--out", out_dir, "output folder")->capture_default_str();
+  app.add_option("--resume", resume, "continue from this checkpoint");
+  app.add_option("--eval-episodes", eval_episodes, "evaluation episodes")->capture_default_str();
+  try {
+    if (!config_json.empty()) config = rl::load_config(config_json, config);
+  } catch (const std::exception& error) {
+    std::cerr << "ppo_quadrotor: " << error.what() << "\n";
+    return 1;
+  }
+  app.add_option("--hidden", config.policy_hidden, "policy hidden widths")->capture_default_str();
+  app.add_option("--seed", config.seed, "seed")->capture_default_str();
+  app.add_option("--envs", config.num_envs, "parallel environments")->capture_default_str();
+  app.add_option("--threads", config.env_threads, "environment threads")->capture_default_str();
+  app.add_option("--rollout", config.rollout_steps, "steps per env per iteration")
+      ->capture_default_str();
+  app.add_option("--epochs", config.epochs, "epochs per iteration")->capture_default_str();
+  app.add_option("--minibatches", config.minibatches, "minibatches")->capture_default_str();
+  app.add_option("--lr", config.learning_rate, "initial learning rate")->capture_default_str();
+  app.add_option("--gamma", config.gamma, "discount")->capture_default_str();
+  app.add_option("--initial-log-std", config.initial_log_std, "initial log-std")
+      ->capture_default_str();
+  app.add_option("--entropy-coef", config.entropy_coef, "entropy bonus")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const fs::path out = out_dir;
+    fs::create_directories(out);
+    config.csv_log = (out / "train.csv").string();
+    config.checkpoint = (out / "checkpoint.ckpt").string();
+    rl::save_config(config, out / "config.json");
+    env::bullet::QuadrotorConfig quad;
+    if (scenario != "mix") {
+      bool found = false;
+      for (auto s : env::bullet::all_scenarios)
+        if (scenario == env::bullet::scenario_name(s)) {
+          quad = env::bullet::QuadrotorConfig::only(s);
+          found = true;
+        }
+      core::require(found, "--scenario '", scenario, "' is unknown");
+    }
+    env::VecEnv<Quad> envs(config.num_envs, config.seed, config.env_threads, quad);
+    rl::Ppo<Quad> ppo(config, envs, core::Rng{config.seed});
+    if (!resume.empty()) ppo.load_checkpoint(resume);
+    ppo.train(steps);
+
+    env::VecEnv<Quad> eval_envs(eval_episodes, config.seed + 1000, config.env_threads, quad);
+    eval::EvalOptions options;
+    options.episodes = eval_episodes;
+    options.seed = config.seed + 2000;
+    const auto row = eval::evaluate_policy(
+        ppo.policy(), eval_envs, ppo.obs_norm(), options,
+        [](const std::vector<env::bullet::QuadrotorInfo>& infos) {
+          return std::map<std::string, double>{
+              {"distance_last_5s",
+               eval::tail_mean(infos, 500, [](const auto& i) { return i.distance_to_goal; })},
+              {"crash", infos.back().crashed ? 1.0 : 0.0}};
+        });
+    nlohmann::json results{{"arch", row.arch},
+                           {"params", row.params},
+                           {"env_steps", ppo.env_steps()},
+                           {"mean_return", row.mean_return},
+                           {"std_return", row.std_return},
+                           {"distance_last_5s", row.metrics.at("distance_last_5s")},
+                           {"crash_rate", row.metrics.at("crash")}};
+    std::ofstream(out / "results.json") << results.dump(2) << "\n";
+    std::cout << results.dump(2) << "\n";
+    const std::string script = (out / "curve.gp").string();
+    std::ofstream(script) << "set terminal pngcairo size 700,450\nset output '"
+                          << (out / "learning_curve.png").string()
+                          << "'\nset datafile separator ','\nset xlabel 'env steps'\nset ylabel "
+                             "'mean episode return'\nplot '"
+                          << config.csv_log << "' every ::1 using 2:4 with lines notitle\n";
+    if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) [[maybe_unused]]
+      const int rc = std::system(("gnuplot '" + script + "'").c_str());
+  } catch (const std::exception& error) {
+    std::cerr << "ppo_quadrotor: " << error.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
