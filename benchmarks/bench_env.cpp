@@ -1,7 +1,7 @@
 // Environment throughput (issue 4): control steps per second for one environment and for
 // VecEnv<E> with 64 environments on 1 and 2 threads, for Pendulum and the Bullet quadrotor.
 // Baseline measured in the same run: a bare Bullet world with the quadrotor's setup (one box
-// btRigidBody with CCD, the static floor slab, the same broadphase and solver) stepped twice per
+// btRigidBody with CCD, the bounded floor plane, the same broadphase and solver) stepped twice per
 // control step with a hover force and nothing else - the cost floor of the physics alone.
 // Quadrotor policies: "flying" is the scripted HoverController (thrust noise on, the scenario
 // mixture: the regime of a trained policy); "random" is uniform random actions, which put the
@@ -61,6 +61,15 @@ void BM_PendulumVecEnv(benchmark::State& state) {
 }
 BENCHMARK(BM_PendulumVecEnv)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
 
+// The quadrotor's floor: a plane with the room's floor as bounding box.
+struct RoomFloor : btStaticPlaneShape {
+  using btStaticPlaneShape::btStaticPlaneShape;
+  void getAabb(const btTransform&, btVector3& low, btVector3& high) const override {
+    low = btVector3(-6, -6, -1);
+    high = btVector3(6, 6, 0);
+  }
+};
+
 // The baseline: Bullet alone, two 5 ms substeps per "control step".
 void BM_BareBulletTwoSubsteps(benchmark::State& state) {
   const auto d = env::bullet::crazyflie_quadswarm();
@@ -74,11 +83,9 @@ void BM_BareBulletTwoSubsteps(benchmark::State& state) {
   btDiscreteDynamicsWorld world(&dispatcher, &broadphase, &solver, &collision);
   world.setGravity(btVector3(0, 0, -d.gravity));
   world.getSolverInfo().m_numIterations = 4;
-  btBoxShape slab(btVector3(6, 6, 0.5));
-  btRigidBody floor(btRigidBody::btRigidBodyConstructionInfo(0.0, nullptr, &slab));
-  btTransform below = btTransform::getIdentity();
-  below.setOrigin(btVector3(0, 0, -0.5));
-  floor.setWorldTransform(below);
+  collision.setPlaneConvexMultipointIterations(3, 3);
+  RoomFloor plane(btVector3(0, 0, 1), 0);
+  btRigidBody floor(btRigidBody::btRigidBodyConstructionInfo(0.0, nullptr, &plane));
   btBoxShape box(btVector3(0.045, 0.045, 0.01));
   box.setMargin(0.001);
   btRigidBody body(btRigidBody::btRigidBodyConstructionInfo(

@@ -1,6 +1,6 @@
 #pragma once
 // bullet::Quadrotor: a Crazyflie-class quadrotor as one Bullet btRigidBody above a static floor
-// slab, modelled after QuadSwarm (the simulator HyperPPO trained on, seed 000 §IV-D) and
+// plane, modelled after QuadSwarm (the simulator HyperPPO trained on, seed 000 §IV-D) and
 // design.md §9.
 //
 // Motor layout (QuadSwarm / Crazyflie firmware order, body frame x forward, y left, z up):
@@ -23,10 +23,10 @@
 // step as QuadSwarm uses): -dt * (|goal - pos| + 0.05 |a| + 1.0 on_floor + orient + 0.1 |omega|),
 // orient = 1 on the floor and -R22 otherwise (QuadSwarm's choice), |a| of the clipped action.
 //
-// Floor: a real Bullet contact (box vs a static 12 x 12 x 1 m box slab whose top is z = 0,
-// friction 0.6; a slab rather than btStaticPlaneShape because its finite bounding box lets the
-// broadphase skip the narrowphase in flight, and box-box contact gives the full contact patch
-// at once). CCD stops fast crashes at the surface. Touching it sets on_floor for
+// Floor: a real Bullet contact (box vs static plane at z = 0, friction 0.6). The plane reports a
+// bounding box of the room's floor instead of an infinite one, so the broadphase skips the
+// narrowphase while the drone is in the air; Bullet's multipoint plane contact gives the full
+// contact patch at once, and CCD stops fast crashes at the surface. Touching it sets on_floor for
 // that step and latches `crashed` for the episode; like QuadSwarm the episode goes on (the drone
 // may take off again) unless Config::end_episode_on_crash. Walls and ceiling of the 10 x 10 x 10
 // room (x, y in [-5, 5], z in [0, 10]) clamp the position and cancel the outward velocity, as
@@ -320,7 +320,7 @@ class Quadrotor {
 
  private:
   // Bullet's solver and world grow their scratch arrays on first use; reserving them for far more
-  // contacts than one box on a slab can make keeps every later step free of allocations.
+  // contacts than one box on a plane can make keeps every later step free of allocations.
   static constexpr int reserved_contacts = 32;
   struct ReservedSolver : btSequentialImpulseConstraintSolver {
     ReservedSolver() {
@@ -355,25 +355,36 @@ class Quadrotor {
     }
   };
 
+  // A floor plane whose bounding box covers the room's floor only (a plane's own is infinite,
+  // which keeps the box-plane pair in the narrowphase at every substep of a flight).
+  struct BoundedPlane : btStaticPlaneShape {
+    using btStaticPlaneShape::btStaticPlaneShape;
+    void getAabb(const btTransform&, btVector3& low, btVector3& high) const override {
+      low = btVector3(-room_half_width - 1, -room_half_width - 1, -1);
+      high = btVector3(room_half_width + 1, room_half_width + 1, 0);
+    }
+  };
+
   // The Bullet objects; members are destroyed in reverse order, the world first.
   struct Physics {
     explicit Physics(const QuadrotorDynamics& d)
         : collision_config(small_pools()),
           dispatcher(std::make_unique<btCollisionDispatcher>(&collision_config)),
-          floor_shape(btVector3(room_half_width + 1.0, room_half_width + 1.0, floor_thickness / 2)),
+          floor_shape(btVector3(0, 0, 1), 0),
           body_shape(to_bt(d.collision_half_extents)) {
       world = std::make_unique<ReservedWorld>(dispatcher.get(), &broadphase, &solver,
                                               &collision_config);
       world->reserve();
       world->setGravity(btVector3(0, 0, -d.gravity));
+      // A box meeting a plane gets one contact point by default (its deepest corner); with the
+      // drone's small inertia that corner impulse spins the body instead of stopping it, and a
+      // 5 m/s landing sinks 8 cm into the floor. Perturbed queries give the full contact patch.
+      collision_config.setPlaneConvexMultipointIterations(3, 3);
       // Only the floor contact needs the solver; 4 iterations rest the box as still as the
       // default 10 (see the floor test) at 60 % of the cost.
       world->getSolverInfo().m_numIterations = 4;
       floor = std::make_unique<btRigidBody>(
           btRigidBody::btRigidBodyConstructionInfo(0.0, nullptr, &floor_shape));
-      btTransform floor_pose = btTransform::getIdentity();
-      floor_pose.setOrigin(btVector3(0, 0, -floor_thickness / 2));
-      floor->setWorldTransform(floor_pose);
       floor->setFriction(1.0);
       floor->setRestitution(0.0);
       // Bullet's default 4 cm margin would swallow a 1 cm thick box; the box keeps its outer size.
@@ -415,7 +426,6 @@ class Quadrotor {
     Physics& operator=(const Physics&) = delete;
 
     static constexpr int warm_up_substeps = 10;
-    static constexpr double floor_thickness = 1.0;
 
     // Two bodies need a handful of manifolds and algorithms, not Bullet's default pools of 4096
     // (megabytes per environment).
@@ -430,7 +440,7 @@ class Quadrotor {
     std::unique_ptr<btCollisionDispatcher> dispatcher;
     btSimpleBroadphase broadphase{4};
     ReservedSolver solver;
-    btBoxShape floor_shape;
+    BoundedPlane floor_shape;
     btBoxShape body_shape;
     std::unique_ptr<btRigidBody> floor;
     std::unique_ptr<btRigidBody> body;
