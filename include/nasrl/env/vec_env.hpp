@@ -111,7 +111,9 @@ class VecEnv {
   // Steps every environment with column i of `actions` (act_dim x n, any scalar type).
   // Environments whose episode ends are reset at once: observations() then holds the first
   // observation of the new episode and final_observations() the last one of the finished one.
-  // NaN/Inf actions are rejected before any environment moves.
+  // NaN/Inf actions are rejected before any environment moves. An exception thrown by an
+  // environment (on any thread) is rethrown here, the one of the lowest env index; the others
+  // have stepped, so call reset() before stepping again.
   template <class Derived>
   void step(const Eigen::MatrixBase<Derived>& actions) {
     core::require(actions.rows() == act_dim && actions.cols() == size(),
