@@ -477,3 +477,23 @@ TEST_CASE("fast crashes stop at the floor instead of sinking into it", "[env][qu
     CHECK(quad.crashed());
   }
 }
+
+TEST_CASE("a torque-free spin off the principal axes precesses as Euler's equations say",
+          "[env][quadrotor]") {
+  const auto d = crazyflie_quadswarm();
+  Quadrotor quad(quiet_static());
+  quad.reset(2);
+  const Eigen::Vector3d omega(5, 0, 10);
+  quad.set_state({0, 0, 5}, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), omega);
+  quad.step(Action::Constant(-1.0));  // motors stopped: no torque
+  // dw_y/dt = w_x w_z (I_z - I_x) / I_y
+  const double expected_rate =
+      omega.x() * omega.z() * (d.inertia.z() - d.inertia.x()) / d.inertia.y();
+  CHECK(quad.body_angular_velocity().y() ==
+        Approx(expected_rate * Quadrotor::control_dt).epsilon(0.03));
+  // and the rotational kinetic energy is conserved
+  const Eigen::Vector3d after = quad.body_angular_velocity();
+  const double energy_before = omega.cwiseAbs2().dot(d.inertia);
+  const double energy_after = after.cwiseAbs2().dot(d.inertia);
+  CHECK(energy_after == Approx(energy_before).epsilon(0.01));
+}
