@@ -1,7 +1,8 @@
 #pragma once
 // GraphHyperNetwork: estimates the weights of any MLP policy obs_dim -> widths... -> act_dim in
 // one forward pass (HyperPPO, design.md §4): ArchGraph -> GatedGnn -> node embeddings -> weight
-// decoder for the W nodes, bias decoder for the b nodes -> a DynamicMlp<Scalar, Relu>.
+// decoder for the W nodes, bias decoder for the b nodes -> a DynamicMlp<Scalar, Relu>. Node
+// features (output widths) enter the GNN divided by max_tile, so the default space maps to (0, 1].
 //
 // Threading: estimate() and estimate_all() only read the GHN's parameters, so several threads may
 // estimate at once with their own EstimateCache. backward() accumulates into the parameter
