@@ -126,3 +126,41 @@ TEST_CASE("trainer writes a CSV log with one row per iteration", "[trainer]") {
   REQUIRE(lines == 4);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("an interrupted and resumed run ends with exactly the uninterrupted parameters",
+          "[trainer][resume]") {
+  const auto dir = temp_dir("resume");
+  const rl::PpoConfig config = small_config();
+  const long total = 6 * 128;
+  auto parameters_of = [](rl::Ppo<env::Pendulum>& ppo) {
+    std::vector<Matrix<float>> values;
+    ppo.actor().visit_params([&](auto& p) { values.push_back(p.value); });
+    ppo.critic().visit_params([&](auto& p) { values.push_back(p.value); });
+    values.push_back(ppo.log_std().of(0).value);
+    return values;
+  };
+
+  env::VecEnv<env::Pendulum> envs_a(config.num_envs, 3, 1);
+  rl::Ppo<env::Pendulum> uninterrupted(config, envs_a, core::Rng{1});
+  uninterrupted.train(total);
+
+  const auto checkpoint = dir / "run.ckpt";
+  {
+    env::VecEnv<env::Pendulum> envs_b(config.num_envs, 3, 1);
+    rl::Ppo<env::Pendulum> first_half(config, envs_b, core::Rng{1});
+    first_half.train(total, [&](const rl::IterationStats& stats) {
+      if (stats.iteration == 3) {
+        first_half.save_checkpoint(checkpoint);
+        first_half.request_stop();
+      }
+    });
+    REQUIRE(first_half.iteration() == 3);
+  }
+  env::VecEnv<env::Pendulum> envs_c(config.num_envs, 99, 2);  // other seed and threads: restored
+  rl::Ppo<env::Pendulum> resumed(config, envs_c, core::Rng{12345});
+  resumed.load_checkpoint(checkpoint);
+  resumed.train(total);
+  REQUIRE(resumed.iteration() == 6);
+  REQUIRE(parameters_of(resumed) == parameters_of(uninterrupted));
+  std::filesystem::remove_all(dir);
+}

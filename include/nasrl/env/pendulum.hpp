@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <string>
 
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/rng.hpp"
@@ -77,6 +78,18 @@ class Pendulum {
     theta_ = theta;
     theta_dot_ = theta_dot;
   }
+  // The complete mid-episode state, for checkpoints that resume training exactly.
+  void save_state(core::CheckpointWriter& writer, const std::string& prefix) const {
+    writer.add_matrix(prefix + "/state", Eigen::Vector2d(theta_, theta_dot_));
+    writer.add_int(prefix + "/steps", steps_);
+  }
+  void load_state(const core::CheckpointReader& reader, const std::string& prefix) {
+    Eigen::Vector2d state;
+    reader.read_matrix(prefix + "/state", state);
+    set_state(state[0], state[1]);
+    steps_ = static_cast<int>(reader.read_int(prefix + "/steps"));
+  }
+
   [[nodiscard]] double theta() const { return theta_; }
   [[nodiscard]] double theta_dot() const { return theta_dot_; }
 

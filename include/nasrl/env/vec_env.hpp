@@ -20,12 +20,14 @@
 #include <cstdint>
 #include <exception>
 #include <memory>
+#include <string>
 #include <thread>
 #include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "nasrl/core/checkpoint.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/core/types.hpp"
@@ -150,6 +152,41 @@ class VecEnv {
     finished_ = {};
     finished_.reserve(static_cast<std::size_t>(size()));
     return taken;
+  }
+
+  // Saves what continues the environments exactly: every env's state (E must be a SnapshotEnv),
+  // episode seed streams, running episode returns and lengths, and the current observations.
+  void save(core::CheckpointWriter& writer,
+            const std::string& prefix) const requires SnapshotEnv<E> {
+    writer.add_int(prefix + "/size", size());
+    writer.add_matrix(prefix + "/observations", observations_);
+    for (Index i = 0; i < size(); ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      const std::string base = prefix + "/" + std::to_string(i);
+      envs_[u]->save_state(writer, base + "/env");
+      writer.add_rng(base + "/episode_seeds", episode_seeds_[u]);
+      writer.add_matrix(base + "/episode_return",
+                        Matrix<double, 1, 1>::Constant(episode_return_[u]));
+      writer.add_int(base + "/episode_length", episode_length_[u]);
+    }
+  }
+
+  void load(const core::CheckpointReader& reader,
+            const std::string& prefix) requires SnapshotEnv<E> {
+    core::require(reader.read_int(prefix + "/size") == size(), "VecEnv::load: checkpoint has ",
+                  reader.read_int(prefix + "/size"), " environments, this VecEnv ", size());
+    reader.read_matrix(prefix + "/observations", observations_);
+    for (Index i = 0; i < size(); ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      const std::string base = prefix + "/" + std::to_string(i);
+      envs_[u]->load_state(reader, base + "/env");
+      reader.read_rng(base + "/episode_seeds", episode_seeds_[u]);
+      Matrix<double, 1, 1> episode_return;
+      reader.read_matrix(base + "/episode_return", episode_return);
+      episode_return_[u] = episode_return(0, 0);
+      episode_length_[u] = static_cast<int>(reader.read_int(base + "/episode_length"));
+    }
+    finished_.clear();
   }
 
   E& env(Index i) {

@@ -214,7 +214,10 @@ class Trainer {
     return_norm_.load(reader, "return_norm");
     current_obs_.resize(obs_dim, envs_count_);
     reader.read_matrix("trainer/current_obs", current_obs_);
-    if constexpr (env::SnapshotEnv<E>) envs_.load(reader, "envs");
+    if constexpr (env::SnapshotEnv<E>)
+      envs_.load(reader, "envs");
+    else
+      started_ = false;  // environments without snapshots restart their episodes
   }
 
   // Ends train() after the current iteration (e.g. from the callback once a goal is reached).
