@@ -1,11 +1,11 @@
-# benchmarks/bench_<module>.cpp -> bench_<module>; benchmarks/peers/*.cpp only when LibTorch is
-# found (optional, `scripts/bootstrap --peers`).
+# benchmarks/bench_<module>.cpp -> bench_<module>; benchmarks/peers/*.cpp only with
+# -DNASRL_BUILD_PEERS=ON (LibTorch, `scripts/bootstrap --peers`; slow to compile).
 find_package(benchmark REQUIRED)
 
 file(GLOB nasrl_benchmarks CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(source IN LISTS nasrl_benchmarks)
   get_filename_component(name ${source} NAME_WE)
-  if(name STREQUAL "bench_env" AND NOT TARGET nasrl::bullet)
+  if(name MATCHES "^bench_(env|walker|ppo)$" AND NOT TARGET nasrl::bullet)
     continue()
   endif()
   add_executable(${name} ${source})
@@ -17,8 +17,11 @@ foreach(source IN LISTS nasrl_benchmarks)
   nasrl_native(${name})
 endforeach()
 
-find_package(Torch QUIET)
-if(Torch_FOUND)
+option(NASRL_BUILD_PEERS "Build the LibTorch peer benchmarks (slow to compile)" OFF)
+if(NASRL_BUILD_PEERS)
+  find_package(Torch REQUIRED)
+endif()
+if(NASRL_BUILD_PEERS AND Torch_FOUND)
   file(GLOB nasrl_peers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/peers/*.cpp)
   foreach(source IN LISTS nasrl_peers)
     get_filename_component(name ${source} NAME_WE)
@@ -27,5 +30,5 @@ if(Torch_FOUND)
     target_compile_features(peer_${name} PRIVATE cxx_std_17)
   endforeach()
 else()
-  message(STATUS "nasrl: LibTorch not found, peer benchmarks skipped (scripts/bootstrap --peers)")
+  message(STATUS "nasrl: peer benchmarks off (-DNASRL_BUILD_PEERS=ON after scripts/bootstrap --peers)")
 endif()
