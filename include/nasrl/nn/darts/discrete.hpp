@@ -177,8 +177,12 @@ class DiscreteCell {
   }
 
   [[nodiscard]] std::string state_name(Index state) const {
-    return state < config_.num_inputs ? "in" + std::to_string(state)
-                                      : "node" + std::to_string(state - config_.num_inputs);
+    std::ostringstream name;
+    if (state < config_.num_inputs)
+      name << "in" << state;
+    else
+      name << "node" << state - config_.num_inputs;
+    return name.str();
   }
   [[nodiscard]] static std::string_view op_name(const OpVariant& op) {
     return Set::names[op.index()];
@@ -383,16 +387,23 @@ class DiscreteNetwork {
         << "  projection [shape=box, label=\"projection " << input_size() << " -> " << output_size()
         << "\"];\n  obs -> projection;\n";
     const Index inputs = cells_[0].num_inputs();
+    // Streamed rather than concatenated: GCC 12 reports a false -Wrestrict on string operator+.
     auto stacked = [](Index index) {
-      return index == 0 ? std::string("projection") : "c" + std::to_string(index - 1) + "_out";
+      std::ostringstream name;
+      if (index == 0)
+        name << "projection";
+      else
+        name << "c" << index - 1 << "_out";
+      return name.str();
     };
     for (Index k = 0; k < num_cells(); ++k) {
-      const std::string prefix = "c" + std::to_string(k) + "_";
+      std::ostringstream prefix;
+      prefix << "c" << k << "_";
       dot << "  subgraph cluster_" << k << " {\n    label=\"cell " << k << "\";\n";
-      cells_[std::size_t(k)].write_dot_body(dot, prefix, "    ");
+      cells_[std::size_t(k)].write_dot_body(dot, prefix.str(), "    ");
       dot << "  }\n";
       for (Index input = 0; input < inputs; ++input)
-        dot << "  " << stacked(Index(source(k, input))) << " -> " << prefix << "in" << input
+        dot << "  " << stacked(Index(source(k, input))) << " -> " << prefix.str() << "in" << input
             << ";\n";
     }
     dot << "}\n";

@@ -5,6 +5,7 @@
 // visit_arch_params (α) and visit_weight_params (θ) let a trainer give α its own learning rate.
 
 #include <cstddef>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -35,8 +36,9 @@ struct ArchWeight {
 
   // A CSV column name such as "c0_n1_from2_dense_relu".
   [[nodiscard]] std::string column_name() const {
-    return "c" + std::to_string(cell) + "_n" + std::to_string(node) + "_from" +
-           std::to_string(from) + "_" + std::string(op);
+    std::ostringstream name;
+    name << "c" << cell << "_n" << node << "_from" << from << "_" << op;
+    return name.str();
   }
 };
 
