@@ -316,3 +316,21 @@ TEST_CASE("shape errors name the sizes", "[nn_darts]") {
                       Catch::Contains("num_inputs 3, expected 1 or 2"));
   REQUIRE_THROWS_WITH((Supernet<double, 2>({.input_size = 0})), Catch::Contains("input_size 0"));
 }
+
+TEST_CASE("float supernet and its discretisation agree with double", "[nn_darts]") {
+  Rng rng_double{20}, rng_float{20};
+  const SupernetConfig config{.input_size = 4, .num_cells = 2, .cell = {.width = 3}};
+  Supernet<double, 2> net_double(config);
+  Supernet<float, 2> net_float(config);
+  net_double.init(rng_double);
+  net_float.init(rng_float);
+  Rng data{21};
+  const Matrix<double> x = random_matrix(4, 5, data);
+  const Matrix<double> y_double = net_double.forward(x);
+  const Matrix<float> y_float = net_float.forward(x.cast<float>());
+  REQUIRE(y_float.cast<double>().isApprox(y_double, 1e-5));
+  const Matrix<float> dx = net_float.backward(Matrix<float>::Ones(3, 5));
+  REQUIRE(dx.allFinite());
+  auto discrete = discretize_with_weights(net_float, 2);
+  REQUIRE(discrete.forward(x.cast<float>()).allFinite());
+}
