@@ -117,3 +117,19 @@ TEST_CASE("HyperPPO learns Pendulum across architectures", "[hyperppo][slow]") {
   REQUIRE(best > -400);
   REQUIRE(median(end) > 0.6 * median(start));  // >= 40 % better (returns are negative)
 }
+
+TEST_CASE("HyperPPO gives bitwise the same parameters with 1 and 2 threads", "[hyperppo]") {
+  const auto space = arch::SearchSpace::mlp({4, 8, 16}, 2);
+  auto run = [&](int threads) {
+    rl::PpoConfig config = small_config();
+    config.env_threads = threads;
+    env::VecEnv<env::Pendulum> envs(config.num_envs, 2, threads);
+    rl::HyperPpo<env::Pendulum, 2> trainer(config, space, envs, core::Rng{6});
+    trainer.train(3 * 128);
+    std::vector<Matrix<float>> values;
+    trainer.ghn().visit_params([&](const auto& p) { values.push_back(p.value); });
+    trainer.critic().visit_params([&](auto& p) { values.push_back(p.value); });
+    return values;
+  };
+  REQUIRE(run(1) == run(2));
+}

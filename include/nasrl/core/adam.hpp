@@ -6,9 +6,12 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/param.hpp"
+#include "nasrl/core/thread_pool.hpp"
 
 namespace nasrl::core {
 
@@ -55,6 +58,27 @@ class Adam {
     (models.visit_params([&](auto& param) { update(param, correction1, correction2, true); }), ...);
   }
 
+  // step_and_zero_grad with the elements split over a thread pool (the update is element-wise,
+  // so the result does not depend on the thread count).
+  template <class... Models>
+  void step_and_zero_grad(ThreadPool& pool, Models&... models) {
+    ++steps_;
+    const double correction1 = 1.0 - std::pow(config_.beta1, static_cast<double>(steps_));
+    const double correction2 = 1.0 - std::pow(config_.beta2, static_cast<double>(steps_));
+    tasks_.clear();
+    (models.visit_params([&](auto& param) {
+      using P = std::remove_reference_t<decltype(param)>;
+      for (Index begin = 0; begin < param.size(); begin += parallel_chunk)
+        tasks_.push_back({&param, &Adam::update_erased<P>, begin,
+                          std::min<Index>(param.size(), begin + parallel_chunk)});
+    }),
+     ...);
+    pool.parallel_for(tasks_.size(), [&](std::size_t i) {
+      const Task& task = tasks_[i];
+      (this->*task.update)(task.param, task.first, task.last, correction1, correction2);
+    });
+  }
+
   // Update of one parameter with this optimiser's step count; for parameters that are only
   // sometimes part of a step (a per-architecture log-std), call after step() of the rest.
   template <class P>
@@ -82,6 +106,12 @@ class Adam {
   // from memory (the GHN's 8.4 M-entry decoder makes this loop memory-bound).
   template <class P>
   void update(P& param, double correction1, double correction2, bool zero_grad = false) {
+    update_range(param, 0, param.size(), correction1, correction2, zero_grad);
+  }
+
+  template <class P>
+  void update_range(P& param, Index first, Index last, double correction1, double correction2,
+                    bool zero_grad) {
     using S = typename P::scalar_type;
     using Chunk = Eigen::Map<Eigen::Array<S, Eigen::Dynamic, 1>>;
     const S b1 = static_cast<S>(config_.beta1);
@@ -91,9 +121,8 @@ class Adam {
     const S epsilon = static_cast<S>(config_.epsilon);
     const S decay = static_cast<S>(1.0 - config_.learning_rate * config_.weight_decay);
     constexpr Index chunk = 1024;
-    const Index size = param.size();
-    for (Index begin = 0; begin < size; begin += chunk) {
-      const Index n = std::min(chunk, size - begin);
+    for (Index begin = first; begin < last; begin += chunk) {
+      const Index n = std::min(chunk, last - begin);
       Chunk grad(param.grad.data() + begin, n);
       Chunk m(param.adam_m.data() + begin, n);
       Chunk v(param.adam_v.data() + begin, n);
@@ -106,8 +135,22 @@ class Adam {
     }
   }
 
+  template <class P>
+  void update_erased(void* param, Index first, Index last, double correction1, double correction2) {
+    update_range(*static_cast<P*>(param), first, last, correction1, correction2, true);
+  }
+
+  struct Task {
+    void* param;
+    void (Adam::*update)(void*, Index, Index, double, double);
+    Index first;
+    Index last;
+  };
+  static constexpr Index parallel_chunk = 1 << 18;
+
   AdamConfig config_;
   std::int64_t steps_ = 0;
+  std::vector<Task> tasks_;  // reused: no allocation once it has grown
 };
 
 // Euclidean norm of all gradients of all models together.

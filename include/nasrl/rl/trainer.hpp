@@ -25,6 +25,7 @@
 #include "nasrl/core/checkpoint.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/rng.hpp"
+#include "nasrl/core/thread_pool.hpp"
 #include "nasrl/env/env.hpp"
 #include "nasrl/env/vec_env.hpp"
 #include "nasrl/nn/mlp.hpp"
@@ -81,6 +82,7 @@ class Trainer {
                  num_architectures, config.initial_log_std),
         adam_(core::AdamConfig{.learning_rate = config.learning_rate,
                                .epsilon = config.adam_epsilon}),
+        pool_(config.env_threads),
         obs_norm_(obs_dim),
         return_norm_(config.num_envs, config.gamma),
         groups_(actor_.groups()),
@@ -109,6 +111,7 @@ class Trainer {
     mb_old_values_.resize(minibatch_);
     mb_values_.resize(1, minibatch_);
     group_samples_.assign(groups_, std::vector<Index>(static_cast<std::size_t>(steps_ * chunk_)));
+    group_.resize(groups_);
     noise_.resize(act_dim, envs_count_);
   }
 
@@ -355,26 +358,28 @@ class Trainer {
       for (int j = 0; j < config_.minibatches; ++j) {
         gather_minibatch(j);
         PpoLossStats minibatch;
+        if (slice_observer_)
+          for (std::size_t m = 0; m < groups_; ++m)
+            slice_observer_(m, mb_inputs_.middleCols(static_cast<Index>(m) * slice_, slice_));
+        // Architectures are independent up to the policy gradients: estimate, loss and policy
+        // backward run in parallel; the GHN backward (shared gradients) runs in order, beside the
+        // critic on the other thread.
+        pool_.parallel_for(groups_, [&](std::size_t m) { policy_loss_of(m, loss_config); });
         for (std::size_t m = 0; m < groups_; ++m) {
-          actor_.refresh(m);
-          const Index begin = static_cast<Index>(m) * slice_;
-          if (slice_observer_) slice_observer_(m, mb_inputs_.middleCols(begin, slice_));
-          auto& policy = actor_.policy(m);
-          const auto& mean =
-              policy.forward(mb_inputs_.template topRows<obs_dim>().middleCols(begin, slice_));
-          auto& log_std = log_std_.of(actor_.architecture_id(m));
-          mb_mean_ = mean;
-          minibatch += ppo_policy_loss(loss_config, mb_mean_, slice_actions_(begin), log_std.value,
-                                       mb_old_log_probs_.segment(begin, slice_),
-                                       mb_advantages_.segment(begin, slice_),
-                                       static_cast<double>(minibatch_), d_mean_, log_std.grad);
-          policy.backward(d_mean_);
-          actor_.accumulate(m);
+          minibatch += group_[m].stats;
+          log_std_.of(actor_.architecture_id(m)).grad += group_[m].d_log_std;
         }
-        mb_values_ = critic_.forward(mb_inputs_);
-        minibatch.value_loss = ppo_value_loss(loss_config, mb_values_, mb_old_values_, mb_returns_,
-                                              static_cast<double>(minibatch_), d_values_);
-        critic_.backward(d_values_);
+        pool_.parallel_for(2, [&](std::size_t part) {
+          if (part == 0) {
+            for (std::size_t m = 0; m < groups_; ++m) actor_.accumulate(m);
+          } else {
+            mb_values_ = critic_.forward(mb_inputs_);
+            minibatch.value_loss =
+                ppo_value_loss(loss_config, mb_values_, mb_old_values_, mb_returns_,
+                               static_cast<double>(minibatch_), d_values_);
+            critic_.backward(d_values_);
+          }
+        });
         const double norm = core::clip_grad_norm(config_.max_grad_norm, actor_, critic_, log_std_);
         const double loss = minibatch.total(loss_config);
         if (!std::isfinite(loss) || !std::isfinite(norm)) {
@@ -385,7 +390,7 @@ class Trainer {
                   << "; training stopped, the last checkpoint is kept";
           throw TrainingDiverged(message.str());
         }
-        adam_.step_and_zero_grad(actor_, critic_, log_std_);
+        adam_.step_and_zero_grad(pool_, actor_, critic_, log_std_);
         if (config_.kl_adaptive) adapt_learning_rate(minibatch.approx_kl);
         sum += minibatch;
         grad_norm_sum += norm;
@@ -403,10 +408,20 @@ class Trainer {
     return stats;
   }
 
-  // The actions of the slice starting at column `begin` of the minibatch.
-  const Batch<Scalar>& slice_actions_(Index begin) {
-    mb_slice_actions_ = mb_actions_.middleCols(begin, slice_);
-    return mb_slice_actions_;
+  // Policy part of the loss for architecture m's slice of the minibatch, into group_[m].
+  void policy_loss_of(std::size_t m, const PpoLossConfig& loss_config) {
+    GroupWork& work = group_[m];
+    actor_.refresh(m);
+    const Index begin = static_cast<Index>(m) * slice_;
+    auto& policy = actor_.policy(m);
+    work.mean = policy.forward(mb_inputs_.template topRows<obs_dim>().middleCols(begin, slice_));
+    work.actions = mb_actions_.middleCols(begin, slice_);
+    work.d_log_std.setZero(act_dim);
+    work.stats = ppo_policy_loss(
+        loss_config, work.mean, work.actions, log_std_.of(actor_.architecture_id(m)).value,
+        mb_old_log_probs_.segment(begin, slice_), mb_advantages_.segment(begin, slice_),
+        static_cast<double>(minibatch_), work.d_mean, work.d_log_std);
+    policy.backward(work.d_mean);
   }
 
   void gather_minibatch(int j) {
@@ -494,6 +509,7 @@ class Trainer {
   Critic critic_;
   LogStd<Scalar> log_std_;
   core::Adam adam_;
+  core::ThreadPool pool_;  // training threads (config.env_threads), idle while envs step
   RunningNorm<obs_dim> obs_norm_;
   ReturnNorm return_norm_;
 
@@ -517,9 +533,13 @@ class Trainer {
   std::vector<std::vector<Index>> group_samples_;
   Batch<Scalar, critic_in> mb_inputs_;
   Batch<Scalar, act_dim> mb_actions_;
-  Batch<Scalar> mb_slice_actions_;
-  Batch<Scalar> mb_mean_;
-  Batch<Scalar> d_mean_;
+  // Per-architecture results of the parallel part of a minibatch.
+  struct GroupWork {
+    Batch<Scalar> mean, actions, d_mean;
+    Vector<Scalar> d_log_std;
+    PpoLossStats stats;
+  };
+  std::vector<GroupWork> group_;
   Eigen::VectorXd mb_old_log_probs_, mb_advantages_, mb_returns_, mb_old_values_;
   Matrix<Scalar, 1, Dynamic> mb_values_;
   Matrix<Scalar, 1, Dynamic> d_values_;
