@@ -165,6 +165,11 @@ int main(int argc, char** argv) {
   config.env_threads = 2;
   config.meta_batch = 16;
   Options options;
+  // Training episodes end (truncated, bootstrapped) after this many seconds; evaluation keeps the
+  // 15 s episode. With 15 s episodes the early crash leaves >90 % of the samples on the floor and
+  // only ~5 episode starts per iteration, and PPO did not learn to hover in 6 M steps; with 2 s
+  // it hovers after ~2 M.
+  double train_episode_seconds = 2.0;
   // --config gives the base values; every flag on the command line then overrides its field.
   for (int i = 1; i + 1 < argc; ++i)
     if (std::string(argv[i]) == "--config") options.config_json = argv[i + 1];
@@ -214,6 +219,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--probe-every", options.probe_every, "iterations between probe evaluations")
       ->capture_default_str();
+  app.add_option("--train-episode-seconds", train_episode_seconds,
+                 "length of training episodes (evaluation episodes stay 15 s)")
+      ->capture_default_str();
   app.add_flag("--baseline", options.baseline, "also train regular PPO with the same env steps");
   app.add_option("--baseline-hidden", options.baseline_hidden, "hidden widths of the baseline")
       ->capture_default_str();
@@ -233,7 +241,9 @@ int main(int argc, char** argv) {
     std::cerr << "hyperppo_quadrotor: " << space.size() << " architectures, scenario "
               << options.scenario << ", " << options.steps << " env steps\n";
     const auto wall_start = std::chrono::steady_clock::now();
-    env::VecEnv<Quad> envs(config.num_envs, config.seed, config.env_threads, quad);
+    env::bullet::QuadrotorConfig train_quad = quad;
+    train_quad.episode_seconds = train_episode_seconds;
+    env::VecEnv<Quad> envs(config.num_envs, config.seed, config.env_threads, train_quad);
     rl::HyperPpo<Quad> trainer(config, space, envs, core::Rng{config.seed});
     if (!options.resume.empty()) {
       trainer.load_checkpoint(options.resume);
@@ -332,7 +342,7 @@ int main(int argc, char** argv) {
       baseline_config.policy_hidden = options.baseline_hidden;
       baseline_config.csv_log = (out / "baseline_train.csv").string();
       baseline_config.checkpoint = (out / "baseline.ckpt").string();
-      env::VecEnv<Quad> baseline_envs(config.num_envs, config.seed, config.env_threads, quad);
+      env::VecEnv<Quad> baseline_envs(config.num_envs, config.seed, config.env_threads, train_quad);
       rl::Ppo<Quad> ppo(baseline_config, baseline_envs, core::Rng{config.seed});
       const auto baseline_start = std::chrono::steady_clock::now();
       ppo.train(trainer.env_steps());

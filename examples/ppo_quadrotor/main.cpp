@@ -28,6 +28,11 @@ int main(int argc, char** argv) {
   long steps = 10'000'000;
   std::string scenario = "static_goal", out_dir = "out/ppo_quadrotor", resume, config_json;
   int eval_episodes = 20;
+  // Training episodes end (truncated, bootstrapped) after this many seconds; evaluation keeps the
+  // 15 s episode. With 15 s episodes the early crash leaves >90 % of the samples on the floor and
+  // only ~5 episode starts per iteration, and PPO did not learn to hover in 6 M steps; with 2 s
+  // it hovers after ~2 M.
+  double train_episode_seconds = 2.0;
   for (int i = 1; i + 1 < argc; ++i)
     if (std::string(argv[i]) == "--config") config_json = argv[i + 1];
   CLI::App app{"Regular PPO with a fixed MLP policy on the Bullet quadrotor."};
@@ -38,6 +43,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder")->capture_default_str();
   app.add_option("--resume", resume, "continue from this checkpoint");
   app.add_option("--eval-episodes", eval_episodes, "evaluation episodes")->capture_default_str();
+  app.add_option("--train-episode-seconds", train_episode_seconds,
+                 "length of training episodes (evaluation episodes stay 15 s)")
+      ->capture_default_str();
   try {
     if (!config_json.empty()) config = rl::load_config(config_json, config);
   } catch (const std::exception& error) {
@@ -75,7 +83,9 @@ int main(int argc, char** argv) {
         }
       core::require(found, "--scenario '", scenario, "' is unknown");
     }
-    env::VecEnv<Quad> envs(config.num_envs, config.seed, config.env_threads, quad);
+    env::bullet::QuadrotorConfig train_quad = quad;
+    train_quad.episode_seconds = train_episode_seconds;
+    env::VecEnv<Quad> envs(config.num_envs, config.seed, config.env_threads, train_quad);
     rl::Ppo<Quad> ppo(config, envs, core::Rng{config.seed});
     if (!resume.empty()) ppo.load_checkpoint(resume);
     ppo.train(steps);
