@@ -115,8 +115,13 @@ TEST_CASE("parameter counts of the tree policies next to the dense 14-64-64-4 ML
   REQUIRE(core::num_params(dense) == 5248 + 64 + 64 + 4);
 
   nn::sparse::TreeMlp<float> binary(nn::sparse::binary_tree(14, {2, 2, 2}, 10), 4);
-  REQUIRE(binary.connections() == 3 * 70 * 2 + 70 * 4);   // 700
-  REQUIRE(core::num_params(binary) == 700 + 3 * 70 + 4);  // with biases: 914
+  REQUIRE(binary.connections() == 3 * 70 * 2 + 70 * 4);  // 700
+  // the compact store holds exactly those plus biases: 914; the masked one stores full matrices
+  nn::sparse::TreeMlp<float, nn::Tanh, nn::sparse::GatheredDense<float, nn::Tanh>> compact(
+      nn::sparse::binary_tree(14, {2, 2, 2}, 10), 4);
+  REQUIRE(compact.connections() == 700);
+  REQUIRE(core::num_params(compact) == 700 + 3 * 70 + 4);
+  REQUIRE(core::num_params(binary) == 70 * 14 + 2 * 70 * 70 + 70 * 4 + 3 * 70 + 4);
   nn::sparse::TreeMlp<float> four_three(nn::sparse::binary_tree(14, {4, 3}, 17), 4);
   REQUIRE(four_three.connections() == (17 * 3 * 4 + 17 * 2) + 68 * 3 + 68 * 4);
   std::cout << "weights (biases not counted): dense 14-64-64-4 " << dense_weights

@@ -200,7 +200,8 @@ TEST_CASE("TreeMlp passes the gradient check with gathered and masked hidden lay
           "[nn_sparse][grad]") {
   const auto tree = nn::sparse::binary_tree(6, {2, 3}, 2);
   Rng a{21}, b{21};
-  nn::sparse::TreeMlp<double, nn::Tanh> gathered(tree, 2);
+  nn::sparse::TreeMlp<double, nn::Tanh, nn::sparse::GatheredDense<double, nn::Tanh>> gathered(tree,
+                                                                                              2);
   nn::sparse::TreeMlp<double, nn::Tanh, nn::sparse::MaskedDense<double, Dynamic, Dynamic, nn::Tanh>>
       masked(tree, 2);
   gathered.init_orthogonal(a, 1.0, 1.0);

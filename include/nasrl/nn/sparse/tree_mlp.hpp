@@ -1,8 +1,9 @@
 #pragma once
 // TreeMlp: an explicitly sparse policy body, hidden layers of given connectivities (e.g.
 // binary_tree(14, {2, 2, 2}, 10)) with activation Act, then a dense linear output layer. Hidden
-// is GatheredDense (the default: faster than masking, see benchmarks/README.md "sparse") or
-// MaskedDense with the same connectivity.
+// is MaskedDense (the default: faster for training batches, ~0.75x the time of GatheredDense
+// for forward+backward at batch 2048) or GatheredDense (faster for single-sample inference,
+// ~0.4x at batch 1); benchmarks/README.md "sparse" has the figures.
 
 #include <cstddef>
 #include <type_traits>
@@ -18,7 +19,7 @@
 
 namespace nasrl::nn::sparse {
 
-template <class Scalar, class Act = Tanh, class Hidden = GatheredDense<Scalar, Act>>
+template <class Scalar, class Act = Tanh, class Hidden = MaskedDense<Scalar, Dynamic, Dynamic, Act>>
 class TreeMlp {
   static_assert(std::is_same_v<Hidden, GatheredDense<Scalar, Act>> ||
                     std::is_same_v<Hidden, MaskedDense<Scalar, Dynamic, Dynamic, Act>>,
