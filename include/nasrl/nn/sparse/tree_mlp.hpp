@@ -33,10 +33,12 @@ class TreeMlp {
   TreeMlp(const std::vector<Connectivity>& hidden, Index outputs)
       : output_(hidden.empty() ? 1 : hidden.back().outputs(), outputs) {
     core::require(!hidden.empty(), "TreeMlp: no hidden layer, expected >= 1 connectivity");
+    // Checked in a loop of its own: require() evaluates its message arguments eagerly.
+    for (std::size_t l = 1; l < hidden.size(); ++l)
+      core::require(hidden[l].inputs == hidden[l - 1].outputs(), "TreeMlp: layer ", l, " reads ",
+                    hidden[l].inputs, " inputs but layer ", l - 1, " has ", hidden[l - 1].outputs(),
+                    " units");
     for (std::size_t l = 0; l < hidden.size(); ++l) {
-      core::require(l == 0 || hidden[l].inputs == hidden[l - 1].outputs(), "TreeMlp: layer ", l,
-                    " reads ", hidden[l].inputs, " inputs but layer ", l - 1, " has ",
-                    hidden[l - 1].outputs(), " units");
       if constexpr (std::is_same_v<Hidden, GatheredDense<Scalar, Act>>)
         hidden_.emplace_back(hidden[l]);
       else
