@@ -43,6 +43,7 @@ struct Options {
   std::string resume;
   std::string config_json;
   int eval_episodes = 2;
+  int confirm_episodes = 100;  // for the max / 90 % / 80 % picks after selection
   int eval_envs = 256;
   int probe_archs = 48;
   int probe_every = 10;  // iterations
@@ -212,6 +213,9 @@ int main(int argc, char** argv) {
   app.add_option("--sampler", sampler, "biased, uniform or sequential")->capture_default_str();
   app.add_option("--eval-episodes", options.eval_episodes, "episodes per architecture")
       ->capture_default_str();
+  app.add_option("--confirm-episodes", options.confirm_episodes,
+                 "episodes that re-evaluate the max / 90 % / 80 % picks")
+      ->capture_default_str();
   app.add_option("--eval-envs", options.eval_envs, "environments of the evaluation")
       ->capture_default_str();
   app.add_option("--probe-archs", options.probe_archs,
@@ -323,6 +327,22 @@ int main(int argc, char** argv) {
       results["min_max"][std::to_string(p)] = row_json(picks.at(p));
       results["raw_ratio"][std::to_string(p)] = row_json(raw_picks.at(p));
     }
+
+    // The picks were made on a few episodes each; confirm them on fresh start states.
+    eval::EvalOptions confirm_options;
+    confirm_options.episodes = options.confirm_episodes;
+    confirm_options.seed = config.seed + 4000;
+    std::printf("\nconfirmation on %d new episodes each:\n", options.confirm_episodes);
+    for (const auto& [name, row] :
+         {std::pair{std::string("max"), picks.max}, std::pair{std::string("90 %"), picks.at(90)},
+          std::pair{std::string("80 %"), picks.at(80)}}) {
+      const auto confirmed =
+          eval::evaluate_policy(trainer.ghn().estimate(arch::Architecture::parse(row.arch)),
+                                eval_envs, trainer.obs_norm(), confirm_options, quad_metrics);
+      print_row(name, confirmed);
+      results["confirmation"][name] = row_json(confirmed);
+    }
+    results["confirmation"]["episodes"] = options.confirm_episodes;
 
     const auto arch80 = arch::Architecture::parse(picks.at(80).arch);
     const auto policy80 = trainer.ghn().estimate(arch80);
