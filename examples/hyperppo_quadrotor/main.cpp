@@ -45,8 +45,8 @@ struct Options {
   int eval_episodes = 2;
   int confirm_episodes = 100;  // for the max / 90 % / 80 % picks after selection
   int eval_envs = 256;
-  int probe_archs = 48;
-  int probe_every = 10;  // iterations
+  int probe_archs = 8;
+  int probe_every = 40;  // iterations
   bool baseline = false;
   std::vector<long> baseline_hidden = {64, 64};
 };
