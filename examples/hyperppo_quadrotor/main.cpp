@@ -165,6 +165,7 @@ int main(int argc, char** argv) {
   config.rollout_steps = 64;
   config.env_threads = 2;
   config.meta_batch = 16;
+  config.checkpoint_every = 100;  // a HyperPPO checkpoint is ~100 MB (GHN + Adam moments)
   Options options;
   // Training episodes end (truncated, bootstrapped) after this many seconds; evaluation keeps the
   // 15 s episode. With 15 s episodes the early crash leaves >90 % of the samples on the floor and
