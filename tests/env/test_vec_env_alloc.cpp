@@ -1,50 +1,9 @@
 // Proves that VecEnv::step allocates nothing once constructed and reset. Counts every global
 // operator new in this test executable (Eigen's fixed-size temporaries use none; the buffers
-// are sized in the constructor). Backed by malloc, so free() is the matching release.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+// are sized in the constructor).
 #include <atomic>
-#include <cstdlib>
-#include <new>
 
-namespace {
-std::atomic<long> operator_new_calls{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  ++operator_new_calls;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return operator new(size);
-}
-// The nothrow forms too, or memory from the runtime's nothrow new reaches the replaced delete
-// (AddressSanitizer: alloc-dealloc-mismatch).
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  ++operator_new_calls;
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
-  return operator new(size, tag);
-}
-void operator delete(void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "../support/counting_new.hpp"
 
 #include <catch2/catch.hpp>
 #include <nasrl/env/pendulum.hpp>

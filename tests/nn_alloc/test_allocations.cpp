@@ -2,14 +2,9 @@
 // size. Two counters: a replaced global operator new (std containers) and Eigen's own
 // EIGEN_RUNTIME_NO_MALLOC hook (Eigen allocates with std::malloc, not operator new), whose
 // assertion is redirected here to a counter instead of aborting.
-// The replaced operator new is backed by malloc, so free() is its matching release.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 #include <atomic>
-#include <cstdlib>
-#include <new>
 
 namespace {
-std::atomic<long> operator_new_calls{0};
 std::atomic<long> eigen_mallocs_while_forbidden{0};
 }  // namespace
 
@@ -23,41 +18,7 @@ std::atomic<long> eigen_mallocs_while_forbidden{0};
 #include <nasrl/nn/dynamic_mlp.hpp>
 #include <nasrl/nn/mlp.hpp>
 
-void* operator new(std::size_t size) {
-  ++operator_new_calls;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return operator new(size);
-}
-// The nothrow forms too: otherwise memory from the library's nothrow new reaches our delete
-// (a mismatch AddressSanitizer reports).
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  ++operator_new_calls;
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
-  return operator new(size, tag);
-}
-void operator delete(void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "../support/counting_new.hpp"
 
 using namespace nasrl;
 

@@ -1,16 +1,7 @@
 // The LayerNorm and GRUCell workspaces, and the GHN's estimate + backward that are built on them,
 // allocate nothing once warmed up. Two counters: a replaced global operator new (std containers)
 // and Eigen's EIGEN_RUNTIME_NO_MALLOC hook (Eigen allocates with std::malloc).
-// The replaced operator new is backed by malloc, so free() is its matching release.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 #include "eigen_malloc_probe.hpp"  // must precede every Eigen include
-
-#include <cstdlib>
-#include <new>
-
-namespace {
-std::atomic<long> operator_new_calls{0};
-}  // namespace
 
 #include <catch2/catch.hpp>
 #include <nasrl/arch/architecture.hpp>
@@ -18,40 +9,7 @@ std::atomic<long> operator_new_calls{0};
 #include <nasrl/nn/gru_cell.hpp>
 #include <nasrl/nn/layer_norm.hpp>
 
-void* operator new(std::size_t size) {
-  ++operator_new_calls;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return operator new(size);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-// The nothrow forms too (Catch uses them), so that every new pairs with this file's delete.
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  ++operator_new_calls;
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
-  return operator new(size, tag);
-}
-void operator delete(void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, const std::nothrow_t&) noexcept {
-  std::free(p);
-}
+#include "../support/counting_new.hpp"
 
 using namespace nasrl;
 
