@@ -6,35 +6,10 @@
 #include <nasrl/nn/mlp.hpp>
 #include <nasrl/nn/sequential.hpp>
 
+#include "../support/layer_gradient_check.hpp"
+
 using namespace nasrl;
 using nasrl::core::Rng;
-
-namespace {
-// Loss = sum(c .* f(x)) with fixed random c, so every output entry gets a distinct gradient.
-template <class Model>
-void check_model(Model& model, Index in, Index out, Index batch, std::uint64_t seed,
-                 double input_scale = 1.0) {
-  Rng rng{seed};
-  Matrix<double> x(in, batch), c(out, batch);
-  for (Index k = 0; k < x.size(); ++k) x.data()[k] = input_scale * rng.normal();
-  for (Index k = 0; k < c.size(); ++k) c.data()[k] = rng.normal();
-  auto loss = [&] { return (model.forward(x).array() * c.array()).sum(); };
-  auto backward = [&] { model.backward(c); };
-  const auto params = nn::check_param_gradients(model, loss, backward);
-  INFO(params.worst);
-  REQUIRE(params.entries == core::num_params(model));
-  REQUIRE(params.passed(1e-6));
-
-  core::zero_grad(model);
-  model.forward(x);
-  const Matrix<double> dx = model.backward(c);
-  const auto inputs = nn::check_input_gradient(x, dx, [&](const Matrix<double>& probe) {
-    return (model.forward(probe).array() * c.array()).sum();
-  });
-  INFO(inputs.worst);
-  REQUIRE(inputs.passed(1e-6));
-}
-}  // namespace
 
 TEMPLATE_TEST_CASE("Dense gradients match finite differences for every activation", "[nn][grad]",
                    nn::Identity, nn::Relu, nn::Tanh, nn::Elu, nn::Sigmoid) {

@@ -5,6 +5,8 @@
 #include <nasrl/nn/sequential.hpp>
 #include <set>
 
+#include "../support/layer_gradient_check.hpp"
+
 using namespace nasrl;
 using namespace nasrl::nn::darts;
 using nasrl::core::Rng;
@@ -55,29 +57,6 @@ Matrix<double> random_matrix(Index rows, Index cols, Rng& rng, double scale = 1.
 template <class Model>
 void randomize_alpha(Model& model, Rng& rng) {
   model.visit_arch_params([&](auto& alpha) { alpha.value = random_matrix(alpha.rows(), 1, rng); });
-}
-
-// Loss = sum(c .* f(x)) with fixed random c; checks parameters (θ and α) and the input.
-template <class Model>
-void check_model(Model& model, Index in, Index out, Index batch, std::uint64_t seed) {
-  Rng rng{seed};
-  const Matrix<double> x = random_matrix(in, batch, rng);
-  const Matrix<double> c = random_matrix(out, batch, rng);
-  auto loss = [&] { return (model.forward(x).array() * c.array()).sum(); };
-  auto backward = [&] { model.backward(c); };
-  const auto params = nn::check_param_gradients(model, loss, backward);
-  INFO(params.worst);
-  REQUIRE(params.entries == core::num_params(model));
-  REQUIRE(params.passed(1e-6));
-
-  core::zero_grad(model);
-  model.forward(x);
-  const Matrix<double> dx = model.backward(c);
-  const auto inputs = nn::check_input_gradient(x, dx, [&](const Matrix<double>& probe) {
-    return (model.forward(probe).array() * c.array()).sum();
-  });
-  INFO(inputs.worst);
-  REQUIRE(inputs.passed(1e-6));
 }
 
 // Adapts an op (which takes a Batch by const reference) to check_model.

@@ -7,34 +7,12 @@
 #include <nasrl/nn/sparse/masked_dense.hpp>
 #include <nasrl/nn/sparse/tree_mlp.hpp>
 
+#include "../support/layer_gradient_check.hpp"
+
 using namespace nasrl;
 using nasrl::core::Rng;
 
 namespace {
-// Loss = sum(c .* f(x)) with fixed random c, so every output entry gets a distinct gradient.
-template <class Model>
-void check_model(Model& model, Index in, Index out, Index batch, std::uint64_t seed) {
-  Rng rng{seed};
-  Matrix<double> x(in, batch), c(out, batch);
-  for (Index k = 0; k < x.size(); ++k) x.data()[k] = rng.normal();
-  for (Index k = 0; k < c.size(); ++k) c.data()[k] = rng.normal();
-  auto loss = [&] { return (model.forward(x).array() * c.array()).sum(); };
-  auto backward = [&] { model.backward(c); };
-  const auto params = nn::check_param_gradients(model, loss, backward);
-  INFO(params.worst);
-  REQUIRE(params.entries == core::num_params(model));
-  REQUIRE(params.passed(1e-6));
-
-  core::zero_grad(model);
-  model.forward(x);
-  const Matrix<double> dx = model.backward(c);
-  const auto inputs = nn::check_input_gradient(x, dx, [&](const Matrix<double>& probe) {
-    return (model.forward(probe).array() * c.array()).sum();
-  });
-  INFO(inputs.worst);
-  REQUIRE(inputs.passed(1e-6));
-}
-
 Matrix<double> random_mask(Index rows, Index cols, std::uint64_t seed) {
   Rng rng{seed};
   Matrix<double> mask(rows, cols);
