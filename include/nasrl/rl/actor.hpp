@@ -1,7 +1,8 @@
 #pragma once
 // Actors are the policy side of a PPO trainer. The trainer asks an actor for `groups()`
 // policies per iteration (one per architecture), each acting on a contiguous chunk of the
-// environments. FixedActor is regular PPO: one policy whose own parameters are trained.
+// environments. FixedActor is regular PPO: one policy whose own parameters are trained; the
+// policy is any nn::Layer (DynamicMlp by default, or a sparse layer stack, a DARTS supernet...).
 // (HyperPPO's GhnActor, in hyper_ppo.hpp, estimates its policies with a graph hypernetwork.)
 //
 // Actor interface used by rl::Trainer:
@@ -11,25 +12,36 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "nasrl/core/checkpoint.hpp"
+#include "nasrl/core/param.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/nn/dynamic_mlp.hpp"
+#include "nasrl/nn/layer.hpp"
 
 namespace nasrl::rl {
 
-template <class Scalar>
+template <class Scalar, nn::Layer Policy = nn::DynamicMlp<Scalar, nn::Relu>>
 class FixedActor {
  public:
-  using Policy = nn::DynamicMlp<Scalar, nn::Relu>;
+  using PolicyType = Policy;
   static constexpr bool per_architecture_std = false;  // may use VSD
   static constexpr int critic_feature_dim = 0;
 
-  FixedActor(Index obs_dim, const std::vector<Index>& hidden, Index act_dim, core::Rng& rng)
+  // A ReLU MLP with the PPO convention: orthogonal init with gain sqrt(2), 0.01 for the mean.
+  FixedActor(Index obs_dim, const std::vector<Index>& hidden, Index act_dim,
+             core::Rng& rng) requires std::same_as<Policy, nn::DynamicMlp<Scalar, nn::Relu>>
       : policy_(obs_dim, hidden, act_dim) {
-    // The PPO convention: orthogonal init with gain sqrt(2), 0.01 for the action mean.
     policy_.init_orthogonal(rng, std::sqrt(2.0), 0.01);
+  }
+
+  // Any policy, already initialised by the caller; `name` appears in description().
+  explicit FixedActor(Policy policy, std::string name = {})
+      : policy_(std::move(policy)), name_(std::move(name)) {
+    if (name_.empty())
+      name_ = "fixed policy (" + std::to_string(core::num_params(policy_)) + " parameters)";
   }
 
   [[nodiscard]] std::size_t groups() const { return 1; }
@@ -55,13 +67,20 @@ class FixedActor {
   }
 
   [[nodiscard]] std::string description() const {
-    std::string text;
-    for (Index w : policy_.hidden_widths()) text += (text.empty() ? "" : "-") + std::to_string(w);
-    return "fixed MLP " + (text.empty() ? std::string("(linear)") : text);
+    if constexpr (requires { policy_.hidden_widths(); }) {
+      if (name_.empty()) {
+        std::string text;
+        for (Index w : policy_.hidden_widths())
+          text += (text.empty() ? "" : "-") + std::to_string(w);
+        return "fixed MLP " + (text.empty() ? std::string("(linear)") : text);
+      }
+    }
+    return name_;
   }
 
  private:
   Policy policy_;
+  std::string name_;
 };
 
 }  // namespace nasrl::rl

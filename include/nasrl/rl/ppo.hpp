@@ -15,8 +15,8 @@ class Ppo : public Trainer<E, FixedActor<Scalar>, Scalar> {
   Ppo(const PpoConfig& config, env::VecEnv<E>& envs, core::Rng rng)
       : Base(config, make_actor(config, rng), envs, rng.split(1)) {}
 
-  typename FixedActor<Scalar>::Policy& policy() { return this->actor().policy(0); }
-  const typename FixedActor<Scalar>::Policy& policy() const { return this->actor().policy(0); }
+  typename FixedActor<Scalar>::PolicyType& policy() { return this->actor().policy(0); }
+  const typename FixedActor<Scalar>::PolicyType& policy() const { return this->actor().policy(0); }
 
  private:
   static FixedActor<Scalar> make_actor(const PpoConfig& config, core::Rng& rng) {
