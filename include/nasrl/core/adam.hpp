@@ -1,6 +1,7 @@
 #pragma once
 // Adam with bias correction and optional decoupled weight decay, global gradient-norm clipping,
-// and learning-rate schedules. All work on any number of HasParams models at once.
+// and learning-rate schedules. All work on any number of HasParams models at once. Each
+// parameter's step uses learning_rate * param.learning_rate_scale.
 
 #include <algorithm>
 #include <cmath>
@@ -116,10 +117,14 @@ class Adam {
     using Chunk = Eigen::Map<Eigen::Array<S, Eigen::Dynamic, 1>>;
     const S b1 = static_cast<S>(config_.beta1);
     const S b2 = static_cast<S>(config_.beta2);
-    const S step_size = static_cast<S>(config_.learning_rate / correction1);
+    require(param.learning_rate_scale >= 0 && std::isfinite(param.learning_rate_scale),
+            "Adam: a parameter has learning_rate_scale ", param.learning_rate_scale,
+            ", expected a finite value >= 0");
+    const double learning_rate = config_.learning_rate * param.learning_rate_scale;
+    const S step_size = static_cast<S>(learning_rate / correction1);
     const S inv_root_correction2 = static_cast<S>(1.0 / std::sqrt(correction2));
     const S epsilon = static_cast<S>(config_.epsilon);
-    const S decay = static_cast<S>(1.0 - config_.learning_rate * config_.weight_decay);
+    const S decay = static_cast<S>(1.0 - learning_rate * config_.weight_decay);
     constexpr Index chunk = 1024;
     for (Index begin = first; begin < last; begin += chunk) {
       const Index n = std::min(chunk, last - begin);

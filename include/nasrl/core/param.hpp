@@ -20,6 +20,9 @@ struct Param {
   MatrixType grad;
   MatrixType adam_m;
   MatrixType adam_v;
+  // Multiplies the optimiser's learning rate for this tensor (e.g. DARTS' α with its own rate).
+  // Configuration, not state: checkpoints do not store it.
+  double learning_rate_scale = 1.0;
 
   Param() {
     if constexpr (Rows != Dynamic && Cols != Dynamic) resize(Rows, Cols);
