@@ -1,6 +1,6 @@
 // ppo_quadrotor — regular PPO with one fixed MLP on the Bullet quadrotor: the baseline that
 // HyperPPO is compared with.
-//   ppo_quadrotor --hidden 64 64 --steps 20000000 --scenario static_goal --out runs/ppo
+//   ppo_quadrotor --policy-hidden 64 64 --steps 20000000 --scenario static_goal --out runs/ppo
 // Outputs in --out: config.json, train.csv, learning_curve.png, results.json (deterministic
 // evaluation: mean return, distance to the goal over the last 5 s, crash rate), checkpoint.ckpt.
 
@@ -18,6 +18,8 @@
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/rl/config_json.hpp"
 #include "nasrl/rl/ppo.hpp"
+
+#include "../common/ppo_cli.hpp"
 
 namespace fs = std::filesystem;
 using namespace nasrl;
@@ -52,26 +54,16 @@ int main(int argc, char** argv) {
     std::cerr << "ppo_quadrotor: " << error.what() << "\n";
     return 1;
   }
-  app.add_option("--hidden", config.policy_hidden, "policy hidden widths")->capture_default_str();
-  app.add_option("--seed", config.seed, "seed")->capture_default_str();
-  app.add_option("--envs", config.num_envs, "parallel environments")->capture_default_str();
-  app.add_option("--threads", config.env_threads, "environment threads")->capture_default_str();
-  app.add_option("--rollout", config.rollout_steps, "steps per env per iteration")
-      ->capture_default_str();
-  app.add_option("--epochs", config.epochs, "epochs per iteration")->capture_default_str();
-  app.add_option("--minibatches", config.minibatches, "minibatches")->capture_default_str();
-  app.add_option("--lr", config.learning_rate, "initial learning rate")->capture_default_str();
-  app.add_option("--gamma", config.gamma, "discount")->capture_default_str();
-  app.add_option("--initial-log-std", config.initial_log_std, "initial log-std")
-      ->capture_default_str();
-  app.add_option("--entropy-coef", config.entropy_coef, "entropy bonus")->capture_default_str();
+  nasrl_examples::add_ppo_config_options(app, config);
   CLI11_PARSE(app, argc, argv);
 
   try {
     const fs::path out = out_dir;
     fs::create_directories(out);
-    config.csv_log = (out / "train.csv").string();
-    config.checkpoint = (out / "checkpoint.ckpt").string();
+    // The log and checkpoint go to --out unless given on the command line (a --config JSON of an
+    // earlier run names that run's files).
+    if (app.count("--csv-log") == 0) config.csv_log = (out / "train.csv").string();
+    if (app.count("--checkpoint") == 0) config.checkpoint = (out / "checkpoint.ckpt").string();
     rl::save_config(config, out / "config.json");
     env::bullet::QuadrotorConfig quad;
     if (scenario != "mix") {
