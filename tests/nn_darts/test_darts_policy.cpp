@@ -158,3 +158,18 @@ TEST_CASE("ArchWeightLog writes one row of softmax weights per call", "[nn_darts
   REQUIRE(second[2 + 7] == Approx(1.0 / 7));
   std::filesystem::remove(path);
 }
+
+TEST_CASE("discrete_policy rebuilds a structure with fresh weights", "[nn_darts]") {
+  const SupernetConfig config{.input_size = 3, .num_cells = 2, .cell = {.width = 4}};
+  Rng rng{12};
+  const auto edges = random_network_edges<DefaultOpSet>(config, 3, 2, rng);
+  REQUIRE(edges.size() == 2);
+  auto first = discrete_policy<double, DefaultOpSet>(config, edges, 2, rng);
+  auto second = discrete_policy<double, DefaultOpSet>(config, edges, 2, rng);
+  REQUIRE(first.torso().to_string() == second.torso().to_string());
+  REQUIRE(first.head().weight.value != second.head().weight.value);
+  REQUIRE(first.torso().projection().weight.value != second.torso().projection().weight.value);
+  REQUIRE_THROWS_WITH((discrete_policy<double, DefaultOpSet>(
+                          config, NetworkEdges(edges.begin(), edges.begin() + 1), 2, rng)),
+                      Catch::Contains("1 cells of edges, expected num_cells = 2"));
+}

@@ -42,24 +42,45 @@ template <class Set>
   return nodes;
 }
 
-// A random discrete network with the supernet's projection, stacking and cell settings, fresh
-// weights as discretize() gives them, and a PPO head (gain 0.01).
+// The edges of every cell of a discrete network, cells in order (what random search keeps).
+using NetworkEdges = std::vector<std::vector<std::vector<EdgeChoice>>>;
+
+template <class Set>
+[[nodiscard]] NetworkEdges random_network_edges(const SupernetConfig& config, Index num_nodes,
+                                                Index keep, core::Rng& rng) {
+  config.validate();
+  NetworkEdges cells;
+  for (Index k = 0; k < config.num_cells; ++k)
+    cells.push_back(random_edges<Set>(config.cell.num_inputs, num_nodes, keep, rng));
+  return cells;
+}
+
+// A discrete policy of the given structure with the supernet's projection, stacking and cell
+// settings, fresh weights as discretize() gives them, and a PPO head (gain 0.01).
+template <class S, class Set>
+[[nodiscard]] DiscretePolicy<S, Set> discrete_policy(const SupernetConfig& config,
+                                                     const NetworkEdges& cells, Index act_dim,
+                                                     core::Rng& rng) {
+  config.validate();
+  core::require(Index(cells.size()) == config.num_cells, "discrete_policy: ", cells.size(),
+                " cells of edges, expected num_cells = ", config.num_cells);
+  typename DiscreteNetwork<S, Set>::Projection projection(config.input_size, config.cell.width);
+  projection.init_orthogonal(rng, 1.0);
+  std::vector<DiscreteCell<S, Set>> discrete_cells;
+  for (const auto& edges : cells) discrete_cells.emplace_back(config.cell, edges, rng);
+  DiscretePolicy<S, Set> policy(
+      DiscreteNetwork<S, Set>(std::move(projection), std::move(discrete_cells)), act_dim);
+  policy.init_head(rng);
+  return policy;
+}
+
+// A uniformly random discrete policy (random_network_edges, then discrete_policy).
 template <class S, class Set>
 [[nodiscard]] DiscretePolicy<S, Set> random_discrete_policy(const SupernetConfig& config,
                                                             Index num_nodes, Index keep,
                                                             Index act_dim, core::Rng& rng) {
-  config.validate();
-  typename DiscreteNetwork<S, Set>::Projection projection(config.input_size, config.cell.width);
-  projection.init_orthogonal(rng, 1.0);
-  std::vector<DiscreteCell<S, Set>> cells;
-  for (Index k = 0; k < config.num_cells; ++k) {
-    const auto edges = random_edges<Set>(config.cell.num_inputs, num_nodes, keep, rng);
-    cells.emplace_back(config.cell, edges, rng);
-  }
-  DiscretePolicy<S, Set> policy(DiscreteNetwork<S, Set>(std::move(projection), std::move(cells)),
-                                act_dim);
-  policy.init_head(rng);
-  return policy;
+  const NetworkEdges cells = random_network_edges<Set>(config, num_nodes, keep, rng);
+  return discrete_policy<S, Set>(config, cells, act_dim, rng);
 }
 
 }  // namespace nasrl::nn::darts
