@@ -3,11 +3,18 @@
 // outputs x inputs weight matrix) does not consider input i when |w_i| < 10 % of the unit's
 // largest |w|; the unit's sparsity is the fraction of inputs it does not consider, a layer's the
 // mean over its units. A unit whose weights are all zero considers no input (sparsity 1).
+// SparsityRecorder keeps these for chosen layers over training (seed Fig. 3) and writes a CSV.
 
 #include <cstddef>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/types.hpp"
+#include "nasrl/eval/table.hpp"
 
 namespace nasrl::eval {
 
@@ -41,6 +48,73 @@ double zero_fraction(const Eigen::MatrixBase<Derived>& weights) {
   return static_cast<double>((weights.array() == typename Derived::Scalar(0)).count()) /
          static_cast<double>(weights.size());
 }
+
+// Sparsity of chosen layers over training: record() takes the weights each layer applies
+// (outputs x inputs; e.g. A ⊙ W for an attention layer, the masked matrix for a MaskedDense),
+// typically from the trainer's per-iteration callback.
+struct SparsityRecord {
+  long env_steps = 0;
+  std::vector<std::vector<double>> unit_sparsity;  // per layer, per unit
+  std::vector<double> layer_sparsity;              // per layer: the mean over its units
+  std::vector<double> zero_fraction;               // per layer: exactly zero entries
+};
+
+class SparsityRecorder {
+ public:
+  explicit SparsityRecorder(std::vector<std::string> layer_names) : names_(std::move(layer_names)) {
+    core::require(!names_.empty(), "SparsityRecorder: no layer names, expected >= 1");
+    for (const auto& name : names_)
+      core::require(!name.empty() && name.find_first_of(",\n\"") == std::string::npos,
+                    "SparsityRecorder: layer name '", name,
+                    "', expected a non-empty name without commas, quotes or newlines");
+  }
+
+  void record(long env_steps, const std::vector<Matrix<double>>& weights) {
+    core::require(weights.size() == names_.size(), "SparsityRecorder::record: ", weights.size(),
+                  " weight matrices, expected one per layer (", names_.size(), ")");
+    core::require(records_.empty() || env_steps >= records_.back().env_steps,
+                  "SparsityRecorder::record: env_steps ", env_steps, " after ",
+                  records_.empty() ? 0 : records_.back().env_steps, ", expected non-decreasing");
+    SparsityRecord entry;
+    entry.env_steps = env_steps;
+    for (const auto& w : weights) {
+      std::vector<double> units;
+      for (Index j = 0; j < w.rows(); ++j) units.push_back(unit_sparsity(w.row(j)));
+      entry.layer_sparsity.push_back(layer_sparsity(w));
+      entry.zero_fraction.push_back(zero_fraction(w));
+      entry.unit_sparsity.push_back(std::move(units));
+    }
+    records_.push_back(std::move(entry));
+  }
+
+  [[nodiscard]] const std::vector<std::string>& layer_names() const { return names_; }
+  [[nodiscard]] const std::vector<SparsityRecord>& records() const { return records_; }
+
+  // Columns: env_steps, then <layer>_sparsity and <layer>_zero_fraction for each layer.
+  [[nodiscard]] std::string csv() const {
+    std::ostringstream out;
+    out << "env_steps";
+    for (const auto& name : names_) out << ',' << name << "_sparsity," << name << "_zero_fraction";
+    out << '\n';
+    for (const auto& entry : records_) {
+      out << entry.env_steps;
+      for (std::size_t l = 0; l < names_.size(); ++l)
+        out << ',' << detail::csv_number(entry.layer_sparsity[l]) << ','
+            << detail::csv_number(entry.zero_fraction[l]);
+      out << '\n';
+    }
+    return out.str();
+  }
+
+  // Replaces `path` whole (temporary file + rename).
+  void write_csv(const std::filesystem::path& path) const {
+    detail::write_atomically(path, csv(), "SparsityRecorder::write_csv");
+  }
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<SparsityRecord> records_;
+};
 
 // Episodes that ended in a fall, from any range of per-episode infos with a `fell` flag (the
 // walker's WalkerInfo at the last step of each episode).
