@@ -1,7 +1,9 @@
 // Sparse layers (issue 8), single-threaded, float, tanh: forward+backward at batch 2048 of each
-// sparse layer type against the dense layer of the same shape, and of the seed's binary-tree
-// policy body (14 -> 70 -> 70 -> 70 -> 4) stored as masked layers and as gathered compact weights
-// against the dense 14 -> 64 -> 64 -> 4 MLP. Compare the ratios within one run only.
+// sparse layer type (masked and gathered tree layers, softmax and remoid attention, an
+// L1-penalised dense layer) against the dense layer of the same shape, and of the seed's
+// binary-tree policy body (14 -> 70 -> 70 -> 70 -> 4) stored as masked layers and as gathered
+// compact weights against the dense 14 -> 64 -> 64 -> 4 MLP. Compare the ratios within one run
+// only.
 
 #include <benchmark/benchmark.h>
 
@@ -14,6 +16,7 @@
 #include "nasrl/nn/sparse/attention_dense.hpp"
 #include "nasrl/nn/sparse/connectivity.hpp"
 #include "nasrl/nn/sparse/gathered_dense.hpp"
+#include "nasrl/nn/sparse/l1_penalized.hpp"
 #include "nasrl/nn/sparse/masked_dense.hpp"
 #include "nasrl/nn/sparse/tree_mlp.hpp"
 
@@ -109,6 +112,24 @@ void BM_Layer_RemoidAttention(benchmark::State& state) {
   run_forward_backward(state, layer, 64, 64, batch);
 }
 BENCHMARK(BM_Layer_RemoidAttention);
+
+// The penalty's sign pass over the weights, once per backward, on top of the dense layer.
+using DenseLayer = nn::Dense<Scalar, Dynamic, Dynamic, Act>;
+struct OwnWeight {
+  template <class F>
+  void operator()(DenseLayer& layer, F&& f) const {
+    f(layer.weight);
+  }
+};
+
+void BM_Layer_L1Dense(benchmark::State& state) {
+  DenseLayer dense(64, 64);
+  core::Rng rng{2};
+  dense.init_orthogonal(rng, 1.0);
+  nn::sparse::L1Penalized<DenseLayer, OwnWeight> layer(std::move(dense), 1e-4);
+  run_forward_backward(state, layer, 64, 64, batch);
+}
+BENCHMARK(BM_Layer_L1Dense);
 
 // --- the whole policy body ------------------------------------------------------------------
 
