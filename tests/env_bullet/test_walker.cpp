@@ -404,15 +404,18 @@ TEST_CASE("walker steps do not allocate once the world's arrays have grown", "[w
 }
 
 TEST_CASE("walker: an open-loop alternating gait walks forward on flat ground", "[walker]") {
-  // A scripted gait found by a small grid search (0.8 s period, hips in antiphase, knees a
-  // quarter period ahead): the motors, their signs and the ground friction together move it.
+  // A scripted gait found by a small grid search at the default 100 Hz physics (0.72 s period,
+  // hips in antiphase at 0.8, knee actions 0.4 +- 0.5 cos: the sign sets the knee motor's
+  // direction, the offset its duty cycle); 25 of the 30 neighbouring settings (period 30-40
+  // steps, hip amplitude 0.7-0.9) walk forward too. The motors, their signs and the ground
+  // friction together move it.
   Walker walker{flat_still()};
   walker.reset(0);
   double distance = 0.0, shaped_reward = 0.0;
   for (int t = 0; t < 300; ++t) {
-    const double hip = std::sin(2.0 * std::numbers::pi * t / 40.0),
-                 knee = std::cos(2.0 * std::numbers::pi * t / 40.0);
-    const Walker::Action a = action_of(hip, 0.5 + 0.5 * knee, -hip, 0.5 - 0.5 * knee);
+    const double hip = 0.8 * std::sin(2.0 * std::numbers::pi * t / 36.0),
+                 knee = 0.5 * std::cos(2.0 * std::numbers::pi * t / 36.0);
+    const Walker::Action a = action_of(hip, 0.4 + knee, -hip, 0.4 - knee);
     const auto step = walker.step(a);
     REQUIRE_FALSE(step.terminated);
     distance = step.info.x_distance;

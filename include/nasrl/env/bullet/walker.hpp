@@ -50,7 +50,11 @@
 namespace nasrl::env::bullet {
 
 struct WalkerConfig {
-  int physics_substeps = 4;      // Bullet steps per 50 Hz control step (200 Hz physics)
+  // Bullet steps per 50 Hz control step: 2 (100 Hz physics). Joint-limit violation under random
+  // actions (100 episodes, every control step): p99 0.011 rad, p99.9 0.040 rad, max 0.09 rad;
+  // the earlier default (4 substeps, cone friction, limit erp 0.2) gave 0.010 / 0.049 / 0.16 rad
+  // at half the speed. 3 substeps: 0.0035 / 0.018 / 0.07 rad.
+  int physics_substeps = 2;
   int solver_iterations = 10;    // Bullet's default; Featherstone keeps the joints exact anyway
   double gravity = 10.0;         // m/s^2, Box2D's default world gravity
   double ground_friction = 2.5;  // BipedalWalker FRICTION, on the terrain
@@ -158,10 +162,12 @@ inline constexpr int body_group = 2;
 // joint that reaches its limit during a step (a foot landing on a straight knee) overshoots by up
 // to v dt first. This one also adds a row when the joint may reach the limit within the step,
 // speculative as Box2D's limits are: the joint may close at most the remaining gap; a violation
-// is pushed out with Bullet's Baumgarte factor, as the base class does.
+// is pushed out with a Baumgarte factor of `violation_erp` (Bullet's 0.2 left p99 violations
+// of 0.027 rad at 100 Hz physics; 0.8 leaves 0.011).
 class SpeculativeJointLimit final : public btMultiBodyJointLimitConstraint {
  public:
   static constexpr double reach_margin = 0.05;  // rad beyond v dt within which a row is added
+  static constexpr double violation_erp = 0.8;  // fraction of a violation removed per step
 
   using btMultiBodyJointLimitConstraint::btMultiBodyJointLimitConstraint;
 
@@ -194,7 +200,7 @@ class SpeculativeJointLimit final : public btMultiBodyJointLimitConstraint {
       constraint.m_contactNormal2.setZero();
       constraint.m_relpos1CrossNormal = direction * axis;
       constraint.m_relpos2CrossNormal = -direction * axis;
-      const double target_velocity = gap >= 0.0 ? -gap / dt : -gap * info.m_erp / dt;
+      const double target_velocity = gap >= 0.0 ? -gap / dt : -gap * violation_erp / dt;
       constraint.m_rhs = (target_velocity - relative_velocity) * constraint.m_jacDiagABInv;
       constraint.m_rhsPenetration = 0.0;
     }
@@ -388,6 +394,11 @@ struct WalkerPhysics {
     // Bullet's split impulse drops the position correction of joint limits violated by more than
     // its threshold (multibody constraints have no split pass): plain Baumgarte instead.
     world.getSolverInfo().m_splitImpulse = false;
+    // Box (two independent rows) instead of Bullet's implicit cone friction: in the plane the
+    // second direction is y and carries no load, so the box is exact Coulomb friction there, and
+    // the coupled cone rows converged slower (joint-limit violation p99 0.042 -> 0.027 rad at
+    // 100 Hz physics) and cost ~7 % more per step.
+    world.getSolverInfo().m_solverMode |= SOLVER_DISABLE_IMPLICIT_CONE_FRICTION;
     const PolygonMoments moments = hull_polygon_moments();
     for (const double y : {-Spec::body_depth / 2.0, Spec::body_depth / 2.0})
       for (const auto& p : Spec::hull_polygon_px)
