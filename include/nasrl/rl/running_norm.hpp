@@ -6,7 +6,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include <vector>
+
 #include "nasrl/core/checkpoint.hpp"
+#include "nasrl/core/communicator.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/types.hpp"
 
@@ -43,6 +46,36 @@ class RunningNorm {
     const Vector<double, Dim> batch_m2 =
         (batch.template cast<double>().colwise() - batch_mean).rowwise().squaredNorm();
     merge(batch_mean, batch_m2, n);
+  }
+
+  // Adds the columns of every rank's `batch` (a collective): the statistics become those of the
+  // concatenated batches, merged in rank order, so every rank ends with identical statistics.
+  template <class Derived>
+  void update(const Eigen::MatrixBase<Derived>& batch, core::Communicator& comm) {
+    if (comm.size() == 1) {
+      update(batch);
+      return;
+    }
+    core::require(batch.rows() == size(), "RunningNorm::update: batch has ", batch.rows(),
+                  " rows, expected ", size());
+    const Index stride = 1 + 2 * size();
+    mine_.resize(static_cast<std::size_t>(stride));
+    all_.resize(static_cast<std::size_t>(stride * comm.size()));
+    Eigen::Map<Eigen::VectorXd> local(mine_.data(), stride);
+    local.setZero();
+    if (batch.cols() > 0) {
+      local[0] = static_cast<double>(batch.cols());
+      local.segment(1, size()) = batch.template cast<double>().rowwise().mean();
+      local.segment(1 + size(), size()) =
+          (batch.template cast<double>().colwise() - local.segment(1, size()))
+              .rowwise()
+              .squaredNorm();
+    }
+    comm.allgather(mine_, all_);
+    for (int r = 0; r < comm.size(); ++r) {
+      const Eigen::Map<const Eigen::VectorXd> part(all_.data() + r * stride, stride);
+      merge(part.segment(1, size()), part.segment(1 + size(), size()), part[0]);
+    }
   }
 
   // Combines statistics gathered elsewhere (another batch, another rank).
@@ -96,6 +129,7 @@ class RunningNorm {
   double count_ = 0.0;
   double clip_;
   double epsilon_;
+  std::vector<double> mine_, all_;  // workspaces of the collective update
 };
 
 // Scales rewards by 1 / std of the running discounted return of each environment.
@@ -109,13 +143,20 @@ class ReturnNorm {
   }
 
   // Updates the statistics with this step's rewards and returns the scaled rewards; envs whose
-  // episode ended restart their discounted return.
+  // episode ended restart their discounted return. With `comm`, the statistics are those of all
+  // ranks' environments (a collective).
   template <class EndedFn>
-  void scale(Eigen::Ref<Eigen::VectorXd> rewards, EndedFn&& ended, bool update_statistics) {
+  void scale(Eigen::Ref<Eigen::VectorXd> rewards, EndedFn&& ended, bool update_statistics,
+             core::Communicator* comm = nullptr) {
     core::require(rewards.size() == discounted_.size(), "ReturnNorm::scale: ", rewards.size(),
                   " rewards, expected ", discounted_.size());
     discounted_ = discounted_ * gamma_ + rewards;
-    if (update_statistics) statistics_.update(discounted_.transpose());
+    if (update_statistics) {
+      if (comm != nullptr)
+        statistics_.update(discounted_.transpose(), *comm);
+      else
+        statistics_.update(discounted_.transpose());
+    }
     const double scale = 1.0 / std::sqrt(statistics_.variance()[0] + 1e-8);
     for (Index i = 0; i < rewards.size(); ++i) {
       rewards[i] = std::clamp(rewards[i] * scale, -clip_, clip_);

@@ -6,8 +6,14 @@
 // the actor re-estimates its policies before every minibatch loss. The critic is a fixed MLP
 // on [normalised observation, architecture features]. One Adam updates actor, critic and the
 // selected log-stds. All buffers are allocated in the constructor.
+//
+// Data-parallel training (design.md §12): after distribute(comm) every rank runs the same loop on
+// its own environments and architectures; gradients are averaged before every Adam step and the
+// normalisers merged, so all ranks hold identical parameters; rank 0 alone writes the progress
+// line, the CSV log and checkpoints. Environment steps are counted over all ranks.
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +29,7 @@
 
 #include "nasrl/core/adam.hpp"
 #include "nasrl/core/checkpoint.hpp"
+#include "nasrl/core/communicator.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/core/thread_pool.hpp"
@@ -52,6 +59,7 @@ struct IterationStats {
   double grad_norm = 0;
   double learning_rate = 0;
   double eta_seconds = 0;
+  double communication_seconds = 0;  // in collectives (distributed training), this iteration
 };
 
 // Thrown when a loss or gradient becomes non-finite; the message names the iteration.
@@ -119,7 +127,7 @@ class Trainer {
   void train(long total_env_steps, const Callback& callback = {}) {
     core::require(total_env_steps > 0, "Trainer::train: total_env_steps = ", total_env_steps,
                   ", expected > 0");
-    const long per_iteration = config_.samples_per_iteration();
+    const long per_iteration = config_.samples_per_iteration() * ranks();
     const long iterations = (total_env_steps + per_iteration - 1) / per_iteration;
     total_iterations_ = std::max(total_iterations_, iterations);
     if (!started_) {
@@ -144,17 +152,31 @@ class Trainer {
       stats.iteration = iteration_;
       stats.env_steps = env_steps_;
       stats.steps_per_second = static_cast<double>(per_iteration) / std::max(seconds, 1e-9);
+      stats.communication_seconds = communication_seconds_;
+      communication_seconds_ = 0;
       stats.eta_seconds = elapsed / static_cast<double>(iteration_ - first) *
                           static_cast<double>(total_iterations_ - iteration_);
       fill_episode_stats(stats);
       last_stats_ = stats;
-      if (config_.progress) print_progress(stats);
-      if (!config_.csv_log.empty()) append_csv(stats);
-      if (!config_.checkpoint.empty() &&
+      const bool writes = comm_ == nullptr || comm_->is_root();
+      if (writes && config_.progress) print_progress(stats);
+      if (writes && !config_.csv_log.empty()) append_csv(stats);
+      if (writes && !config_.checkpoint.empty() &&
           (iteration_ % config_.checkpoint_every == 0 || iteration_ == total_iterations_))
         save_checkpoint(config_.checkpoint);
       if (callback) callback(stats);
     }
+  }
+
+  // Makes this trainer one rank of a data-parallel run; call on every rank, before train() and
+  // before load_checkpoint(). Parameters are broadcast from rank 0; ranks other than 0 draw
+  // their own architectures, action noise and minibatch order from rank-specific streams. Seed
+  // each rank's VecEnv differently (e.g. core::rank_seed(seed, rank)).
+  void distribute(core::Communicator& comm) {
+    comm_ = &comm;
+    AllLogStds all_log_stds{log_std_};
+    core::broadcast_params(comm, 0, actor_, critic_, all_log_stds);
+    if (comm.rank() > 0) rng_ = rng_.split(rank_stream());
   }
 
   // Everything needed to continue exactly: parameters, Adam moments and step count,
@@ -217,10 +239,15 @@ class Trainer {
     return_norm_.load(reader, "return_norm");
     current_obs_.resize(obs_dim, envs_count_);
     reader.read_matrix("trainer/current_obs", current_obs_);
-    if constexpr (env::SnapshotEnv<E>)
+    if (comm_ != nullptr && comm_->rank() > 0) {
+      // The file holds rank 0's environments and streams: other ranks restart their episodes.
+      rng_ = rng_.split(rank_stream());
+      started_ = false;
+    } else if constexpr (env::SnapshotEnv<E>) {
       envs_.load(reader, "envs");
-    else
+    } else {
       started_ = false;  // environments without snapshots restart their episodes
+    }
   }
 
   // Ends train() after the current iteration (e.g. from the callback once a goal is reached).
@@ -238,8 +265,34 @@ class Trainer {
   [[nodiscard]] long env_steps() const { return env_steps_; }
   [[nodiscard]] const IterationStats& last_stats() const { return last_stats_; }
   [[nodiscard]] double learning_rate() const { return adam_.learning_rate(); }
+  // Values exchanged by the gradient all-reduce of one update (0 before the first one).
+  [[nodiscard]] std::size_t values_per_allreduce() const { return averager_.values_per_call(); }
 
  private:
+  // Lets broadcast_params see every architecture's log-std, not only the selected ones.
+  struct AllLogStds {
+    LogStd<Scalar>& log_std;
+    template <class F>
+    void visit_params(F&& f) {
+      log_std.visit_all(f);
+    }
+  };
+
+  [[nodiscard]] bool distributed() const { return comm_ != nullptr && comm_->size() > 1; }
+  [[nodiscard]] long ranks() const { return comm_ != nullptr ? comm_->size() : 1; }
+  [[nodiscard]] std::uint64_t rank_stream() const {
+    return 0x6e61'7372'6c00'0000ULL + static_cast<std::uint64_t>(comm_->rank());
+  }
+
+  // Runs a collective and adds its wall time to this iteration's communication time.
+  template <class F>
+  void communicate(F&& collective) {
+    const auto start = std::chrono::steady_clock::now();
+    collective(*comm_);
+    communication_seconds_ +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+
   void set_learning_rate_for_iteration() {
     if (config_.kl_adaptive) return;  // adapted per minibatch instead
     const double progress = total_iterations_ > 0 ? static_cast<double>(iteration_) /
@@ -268,9 +321,23 @@ class Trainer {
     actor_.begin_iteration(rng_);
     std::vector<std::size_t> ids(groups_);
     for (std::size_t m = 0; m < groups_; ++m) ids[m] = actor_.architecture_id(m);
+    if (distributed()) {
+      // Every rank steps the log-stds of every rank's architectures (their gradients arrive
+      // through the all-reduce), in the same order everywhere.
+      std::vector<double> mine(ids.begin(), ids.end());
+      std::vector<double> all(mine.size() * static_cast<std::size_t>(comm_->size()));
+      communicate([&](core::Communicator& comm) { comm.allgather(mine, all); });
+      ids.assign(all.size(), 0);
+      for (std::size_t k = 0; k < all.size(); ++k) ids[k] = static_cast<std::size_t>(all[k]);
+    }
     log_std_.select(ids);
     for (int t = 0; t < steps_; ++t) {
-      if (config_.normalize_observations) obs_norm_.update(current_obs_);
+      if (config_.normalize_observations) {
+        if (distributed())
+          communicate([&](core::Communicator& comm) { obs_norm_.update(current_obs_, comm); });
+        else
+          obs_norm_.update(current_obs_);
+      }
       make_inputs(current_obs_, step_inputs_);
       const Index offset = static_cast<Index>(t) * envs_count_;
       inputs_.middleCols(offset, envs_count_) = step_inputs_;
@@ -305,7 +372,13 @@ class Trainer {
     auto ended = [&](Index i) {
       return terminated[static_cast<std::size_t>(i)] || truncated[static_cast<std::size_t>(i)];
     };
-    if (config_.normalize_returns) return_norm_.scale(rewards, ended, true);
+    if (config_.normalize_returns) {
+      if (distributed())
+        communicate(
+            [&](core::Communicator& comm) { return_norm_.scale(rewards, ended, true, &comm); });
+      else
+        return_norm_.scale(rewards, ended, true);
+    }
     rewards_.row(t) = rewards.transpose();
     bool any_truncated = false;
     for (Index i = 0; i < envs_count_; ++i) {
@@ -380,6 +453,17 @@ class Trainer {
             critic_.backward(d_values_);
           }
         });
+        if (distributed()) {
+          communicate([&](core::Communicator& comm) {
+            averager_.average(comm, actor_, critic_, log_std_);
+            // The statistics too, so that KL-adaptive learning rates stay equal on all ranks.
+            std::array<double, 5> values{minibatch.policy_loss, minibatch.value_loss,
+                                         minibatch.entropy, minibatch.approx_kl,
+                                         minibatch.clip_fraction};
+            core::allreduce_mean(comm, values);
+            minibatch = PpoLossStats{values[0], values[1], values[2], values[3], values[4]};
+          });
+        }
         const double norm = core::clip_grad_norm(config_.max_grad_norm, actor_, critic_, log_std_);
         const double loss = minibatch.total(loss_config);
         if (!std::isfinite(loss) || !std::isfinite(norm)) {
@@ -458,16 +542,18 @@ class Trainer {
     adam_.set_learning_rate(lr);
   }
 
+  // Means over the last 100 episodes of each rank, pooled over ranks.
   void fill_episode_stats(IterationStats& stats) {
-    stats.episodes = episodes_this_iteration_;
+    std::array<double, 4> sums{
+        static_cast<double>(episodes_this_iteration_), static_cast<double>(recent_returns_.size()),
+        std::accumulate(recent_returns_.begin(), recent_returns_.end(), 0.0),
+        std::accumulate(recent_lengths_.begin(), recent_lengths_.end(), 0.0)};
+    if (distributed()) communicate([&](core::Communicator& comm) { comm.allreduce_sum(sums); });
     episodes_this_iteration_ = 0;
-    if (recent_returns_.empty()) return;
-    stats.mean_episode_return =
-        std::accumulate(recent_returns_.begin(), recent_returns_.end(), 0.0) /
-        static_cast<double>(recent_returns_.size());
-    stats.mean_episode_length =
-        std::accumulate(recent_lengths_.begin(), recent_lengths_.end(), 0.0) /
-        static_cast<double>(recent_lengths_.size());
+    stats.episodes = static_cast<long>(sums[0]);
+    if (sums[1] == 0) return;
+    stats.mean_episode_return = sums[2] / sums[1];
+    stats.mean_episode_length = sums[3] / sums[1];
   }
 
   static std::string format_duration(double seconds) {
@@ -494,12 +580,13 @@ class Trainer {
     if (fresh)
       out << "iteration,env_steps,steps_per_second,mean_episode_return,mean_episode_length,"
              "episodes,policy_loss,value_loss,entropy,approx_kl,clip_fraction,grad_norm,"
-             "learning_rate\n";
+             "learning_rate,communication_seconds\n";
     csv_header_written_ = true;
     out << s.iteration << ',' << s.env_steps << ',' << s.steps_per_second << ','
         << s.mean_episode_return << ',' << s.mean_episode_length << ',' << s.episodes << ','
         << s.policy_loss << ',' << s.value_loss << ',' << s.entropy << ',' << s.approx_kl << ','
-        << s.clip_fraction << ',' << s.grad_norm << ',' << s.learning_rate << '\n';
+        << s.clip_fraction << ',' << s.grad_norm << ',' << s.learning_rate << ','
+        << s.communication_seconds << '\n';
   }
 
   PpoConfig config_;
@@ -555,6 +642,10 @@ class Trainer {
   bool csv_header_written_ = false;
   SliceObserver slice_observer_;
   bool stop_requested_ = false;
+
+  core::Communicator* comm_ = nullptr;  // set by distribute()
+  core::GradientAverager<Scalar> averager_;
+  double communication_seconds_ = 0;
 };
 
 }  // namespace nasrl::rl

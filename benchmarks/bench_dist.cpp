@@ -1,0 +1,104 @@
+// Data-parallel HyperPPO on the quadrotor over MPI: env steps/s with 1 and 2 ranks (one training
+// thread per rank, 128 environments per rank: weak scaling, as when a cluster adds nodes), and
+// the share of the wall time spent in collectives (gradient all-reduce, normaliser merges).
+// Run under mpirun with 2 ranks; only rank 0 reports:
+//   mpirun -np 2 --oversubscribe build/benchmarks/bench_dist
+// In the 1-rank case the second process waits in a barrier (Open MPI polls, so it keeps a core
+// busy while rank 0 trains alone).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <memory>
+
+#include "nasrl/arch/search_space.hpp"
+#include "nasrl/core/communicator.hpp"
+#include "nasrl/dist/mpi.hpp"
+#include "nasrl/env/bullet/quadrotor.hpp"
+#include "nasrl/rl/hyper_ppo.hpp"
+
+using namespace nasrl;
+
+namespace {
+
+dist::MpiCommunicator* world = nullptr;
+using Quad = env::bullet::Quadrotor;
+
+rl::PpoConfig quadrotor_config() {
+  rl::PpoConfig config;
+  config.num_envs = 128;
+  config.rollout_steps = 64;
+  config.env_threads = 1;
+  config.meta_batch = 16;
+  config.progress = false;
+  return config;
+}
+
+void BM_HyperPpoQuadrotorRanks(benchmark::State& state) {
+  const int ranks = static_cast<int>(state.range(0));
+  const bool active = world->rank() < ranks;
+  dist::MpiCommunicator part = world->split(active ? 0 : 1);
+  static const auto space = arch::SearchSpace::mlp();
+  const rl::PpoConfig config = quadrotor_config();
+  const long iterations = 6;
+  double communication = 0, seconds = 0;
+  std::size_t values_per_allreduce = 0;
+  for (auto _ : state) {
+    if (active) {
+      env::VecEnv<Quad> envs(
+          config.num_envs, core::rank_seed(1, part.rank()), 1,
+          env::bullet::QuadrotorConfig::only(env::bullet::Scenario::static_goal));
+      auto trainer = std::make_unique<rl::HyperPpo<Quad>>(config, space, envs, core::Rng{1});
+      trainer->distribute(part);
+      trainer->train(trainer->env_steps() + 1);  // warm-up iteration: buffers, pages
+      part.barrier();
+      const auto start = std::chrono::steady_clock::now();
+      trainer->train(
+          trainer->env_steps() + iterations * config.samples_per_iteration() * ranks,
+          [&](const rl::IterationStats& s) { communication += s.communication_seconds; });
+      seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      values_per_allreduce = trainer->values_per_allreduce();
+    }
+    world->barrier();
+    state.SetIterationTime(active ? seconds : 1.0);
+  }
+  const double steps = static_cast<double>(iterations * config.samples_per_iteration() * ranks);
+  state.counters["env_steps/s"] = steps / seconds;
+  state.counters["comm_fraction"] = communication / seconds;
+  state.counters["allreduce_MB"] =
+      static_cast<double>(values_per_allreduce * sizeof(float)) / (1024.0 * 1024.0);
+  state.counters["allreduces/iter"] = config.epochs * config.minibatches;
+}
+BENCHMARK(BM_HyperPpoQuadrotorRanks)
+    ->ArgName("ranks")
+    ->Arg(1)
+    ->Arg(2)
+    ->UseManualTime()
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+
+// Only rank 0 prints; the others run the same benchmarks (the collectives must match).
+class SilentReporter : public benchmark::BenchmarkReporter {
+ public:
+  bool ReportContext(const Context&) override { return true; }
+  void ReportRuns(const std::vector<Run>&) override {}
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  dist::MpiSession mpi(argc, argv);
+  world = &mpi.world();
+  core::require(world->size() >= 2, "bench_dist: launched with ", world->size(),
+                " rank(s), expected mpirun -np 2");
+  benchmark::Initialize(&argc, argv);
+  return dist::run_or_abort(*world, [&] {
+    if (world->is_root()) {
+      benchmark::RunSpecifiedBenchmarks();
+    } else {
+      SilentReporter silent;
+      benchmark::RunSpecifiedBenchmarks(&silent);
+    }
+    benchmark::Shutdown();
+    return 0;
+  });
+}
