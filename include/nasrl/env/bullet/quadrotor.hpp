@@ -32,19 +32,30 @@
 // room (x, y in [-5, 5], z in [0, 10]) clamp the position and cancel the outward velocity, as
 // QuadSwarm clips the position. A non-finite physics state ends the episode (terminated,
 // physics_diverged, zero observation and reward); the next reset rebuilds the Bullet world.
+//
+// Snapshots (env::SnapshotEnv): an episode is a function of its seed and its actions, so
+// save_state stores those and load_state replays them, which restores the floor contact's
+// manifold and warm-start impulses with the body, motor, noise, goal and Rng states bitwise. The
+// replayed state is compared with a saved digest, so a replay that went elsewhere (another
+// QuadrotorConfig) is refused. Episodes changed by set_state, set_goal or set_motor_thrusts
+// cannot be replayed and are refused by save_state.
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <numbers>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include <btBulletDynamicsCommon.h>
 #include <Eigen/Core>
 #include <Eigen/LU>
 
+#include "nasrl/core/checkpoint.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/core/types.hpp"
@@ -166,6 +177,7 @@ class Quadrotor {
     max_steps_ = static_cast<int>(std::lround(config_.episode_seconds / control_dt));
     motor_alpha_ = std::min(1.0, 4.0 * physics_dt / config_.dynamics.motor_settle_time);
     physics_ = std::make_unique<Physics>(config_.dynamics);
+    episode_actions_.reserve(static_cast<std::size_t>(act_dim * max_steps_));
     reset(0);
   }
 
@@ -194,6 +206,9 @@ class Quadrotor {
     Eigen::Matrix3d rotation;
     rotation << std::cos(yaw), -std::sin(yaw), 0, std::sin(yaw), std::cos(yaw), 0, 0, 0, 1;
     set_state(position, Eigen::Vector3d::Zero(), rotation, Eigen::Vector3d::Zero());
+    episode_seed_ = seed;
+    episode_actions_.clear();
+    replayable_ = true;
     return observation();
   }
 
@@ -202,6 +217,7 @@ class Quadrotor {
                   "Quadrotor::step: the physics diverged in the last step, expected a "
                   "reset(seed) before stepping again");
     const Action a = checked_clipped_action(action, "Quadrotor");
+    episode_actions_.insert(episode_actions_.end(), a.data(), a.data() + act_dim);
     const Action command = 0.5 * (a.array() + 1.0);
     const Action target_sqrt = command.cwiseSqrt();
     if (config_.thrust_noise) {
@@ -272,6 +288,7 @@ class Quadrotor {
     physics_->world->getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(
         body.getBroadphaseHandle(), physics_->dispatcher.get());
     on_floor_ = false;
+    replayable_ = false;
   }
 
   // Holds the goal at `goal` for the rest of the episode (a static goal).
@@ -279,6 +296,7 @@ class Quadrotor {
     core::require(goal.allFinite(), "Quadrotor::set_goal: goal ", goal.transpose(),
                   ", expected finite");
     trajectory_.hold(goal);
+    replayable_ = false;
   }
 
   // Sets the motor filters as if `fractions` (normalised thrust in [0, 1]) had been commanded
@@ -288,6 +306,54 @@ class Quadrotor {
         fractions.allFinite() && fractions.minCoeff() >= 0.0 && fractions.maxCoeff() <= 1.0,
         "Quadrotor::set_motor_thrusts: ", fractions.transpose(), ", expected values in [0, 1]");
     motor_sqrt_ = fractions.cwiseSqrt();
+    replayable_ = false;
+  }
+
+  // The running episode, mid-episode included; loading replays its steps (at most an episode).
+  void save_state(core::CheckpointWriter& writer, const std::string& prefix) const {
+    core::require(replayable_,
+                  "Quadrotor::save_state: the episode was changed by set_state, "
+                  "set_goal or set_motor_thrusts; expected an episode driven by reset(seed) and "
+                  "step() only");
+    writer.add_matrix(prefix + "/config", config_fingerprint());
+    writer.add_int(prefix + "/seed", static_cast<std::int64_t>(episode_seed_));
+    const auto steps = static_cast<Index>(episode_actions_.size() / act_dim);
+    writer.add_int(prefix + "/steps", steps);
+    if (steps > 0)
+      writer.add_matrix(prefix + "/actions", Eigen::Map<const Matrix<double, act_dim, Dynamic>>(
+                                                 episode_actions_.data(), act_dim, steps));
+    writer.add_matrix(prefix + "/digest", state_digest());
+  }
+
+  void load_state(const core::CheckpointReader& reader, const std::string& prefix) {
+    Matrix<double, config_fields, 1> saved_config;
+    reader.read_matrix(prefix + "/config", saved_config);
+    const Matrix<double, config_fields, 1> own_config = config_fingerprint();
+    for (Index k = 0; k < config_fields; ++k)
+      core::require(saved_config[k] == own_config[k], "Quadrotor::load_state: '", prefix,
+                    "' was saved with a different QuadrotorConfig (fingerprint entry ", k, " = ",
+                    saved_config[k], ", this quadrotor has ", own_config[k], ")");
+    const auto seed = static_cast<std::uint64_t>(reader.read_int(prefix + "/seed"));
+    const std::int64_t steps = reader.read_int(prefix + "/steps");
+    core::require(steps >= 0 && steps <= std::int64_t{1} << 24, "Quadrotor::load_state: '", prefix,
+                  "' has ", steps, " steps, expected a count >= 0");
+    Matrix<double, act_dim, Dynamic> actions(act_dim, steps);
+    if (steps > 0) reader.read_matrix(prefix + "/actions", actions);
+    Matrix<double, digest_size, 1> saved_digest;
+    reader.read_matrix(prefix + "/digest", saved_digest);
+    reset(seed);
+    for (Index t = 0; t < steps; ++t) {
+      core::require(!diverged_, "Quadrotor::load_state: the replay of '", prefix,
+                    "' diverged after ", t, " of its ", steps, " steps");
+      step(actions.col(t));
+    }
+    const Matrix<double, digest_size, 1> digest = state_digest();
+    // Bitwise, so that a NaN state of a diverged episode compares equal to itself.
+    core::require(
+        std::memcmp(digest.data(), saved_digest.data(), sizeof(double) * digest_size) == 0,
+        "Quadrotor::load_state: replaying the ", steps, " actions of '", prefix, "' from seed ",
+        seed, " did not reproduce the saved state (x ", digest[0], ", saved ", saved_digest[0],
+        "): physics not deterministic, or a modified quadrotor");
   }
 
   // The action whose command balances gravity with four equal thrusts.
@@ -447,6 +513,48 @@ class Quadrotor {
     std::unique_ptr<ReservedWorld> world;
   };
 
+  static constexpr int config_fields = 30;
+  static constexpr int digest_size = 37;
+
+  [[nodiscard]] Matrix<double, config_fields, 1> config_fingerprint() const {
+    const QuadrotorDynamics& d = config_.dynamics;
+    const QuadrotorSensorNoise& n = config_.sensor_noise;
+    Matrix<double, config_fields, 1> f;
+    f << d.mass, d.inertia, d.thrust_to_weight, d.torque_to_thrust, d.motor_settle_time,
+        d.thrust_noise_ratio, d.gravity, d.collision_half_extents, config_.scenario_weights[0],
+        config_.scenario_weights[1], config_.scenario_weights[2], config_.scenario_weights[3],
+        config_.thrust_noise ? 1.0 : 0.0, config_.episode_seconds,
+        config_.end_episode_on_crash ? 1.0 : 0.0, n.position, n.velocity, n.angular_velocity,
+        config_.goal_region.low, config_.goal_region.high, config_.spawn_box,
+        config_.min_spawn_height;
+    return f;
+  }
+
+  // Everything a step reads, as doubles (the Rng's words bit-copied).
+  [[nodiscard]] Matrix<double, digest_size, 1> state_digest() const {
+    const btRigidBody& body = *physics_->body;
+    const btTransform& t = body.getCenterOfMassTransform();
+    Matrix<double, digest_size, 1> d;
+    for (int k = 0; k < 3; ++k) {
+      d[k] = t.getOrigin()[k];
+      d[3 + k] = body.getLinearVelocity()[k];
+      d[6 + k] = body.getAngularVelocity()[k];
+      for (int c = 0; c < 3; ++c) d[9 + 3 * k + c] = t.getBasis()[k][c];
+      d[18 + k] = trajectory_.goal()[k];
+    }
+    for (int i = 0; i < 4; ++i) {
+      d[21 + i] = motor_sqrt_[i];
+      d[25 + i] = thrust_noise_[i];
+    }
+    d[29] = steps_;
+    d[30] = distance_sum_;
+    d[31] = crashed_ ? 1.0 : 0.0;
+    d[32] = on_floor_ ? 1.0 : 0.0;
+    static_assert(sizeof(core::Rng::State) == 4 * sizeof(double));
+    std::memcpy(d.data() + 33, rng_.state().data(), sizeof(core::Rng::State));
+    return d;
+  }
+
   static btVector3 to_bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
   static Eigen::Vector3d from_bt(const btVector3& v) {
     return Eigen::Vector3d(v.x(), v.y(), v.z());
@@ -603,8 +711,12 @@ class Quadrotor {
   bool on_floor_ = false;
   bool crashed_ = false;
   bool diverged_ = false;
+  std::uint64_t episode_seed_ = 0;
+  std::vector<double> episode_actions_;  // clipped actions since reset, act_dim per step
+  bool replayable_ = true;               // only reset() and step() have shaped the episode
 };
 
 static_assert(Env<Quadrotor>);
+static_assert(SnapshotEnv<Quadrotor>);
 
 }  // namespace nasrl::env::bullet
