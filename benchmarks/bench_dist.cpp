@@ -3,12 +3,15 @@
 // the share of the wall time spent in collectives (gradient all-reduce, normaliser merges).
 // Run under mpirun with 2 ranks; only rank 0 reports:
 //   mpirun -np 2 --oversubscribe build/benchmarks/bench_dist
+// BM_AllreduceFloats times the transport alone for the gradient buffer's size.
 // In the 1-rank case the second process waits in a barrier (Open MPI polls, so it keeps a core
 // busy while rank 0 trains alone).
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <memory>
+#include <span>
+#include <vector>
 
 #include "nasrl/arch/search_space.hpp"
 #include "nasrl/core/communicator.hpp"
@@ -75,6 +78,28 @@ BENCHMARK(BM_HyperPpoQuadrotorRanks)
     ->UseManualTime()
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
+
+// The transport alone: an in-place float all-reduce over both ranks of `range(0)` MiB, the size
+// of HyperPPO's gradient buffer (GHN + critic + log-stds) on the default space.
+void BM_AllreduceFloats(benchmark::State& state) {
+  std::vector<float> buffer(static_cast<std::size_t>(state.range(0)) * 1024 * 1024 / sizeof(float),
+                            1.0f);
+  for (auto _ : state) {
+    world->barrier();
+    const auto start = std::chrono::steady_clock::now();
+    world->allreduce_sum(std::span<float>(buffer));
+    state.SetIterationTime(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  state.SetBytesProcessed(state.iterations() * state.range(0) * 1024 * 1024);
+}
+BENCHMARK(BM_AllreduceFloats)
+    ->ArgName("MiB")
+    ->Arg(1)
+    ->Arg(32)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
 
 // Only rank 0 prints; the others run the same benchmarks (the collectives must match).
 class SilentReporter : public benchmark::BenchmarkReporter {

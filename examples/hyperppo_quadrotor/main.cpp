@@ -6,6 +6,9 @@
 // Outputs in --out: config.json, train.csv, curve.csv (probe-set max/90/80 over training),
 // architectures.csv, survival.csv, pareto.csv, results.json, trajectory_80.csv, *.png (gnuplot),
 // policy_80.h, checkpoint.ckpt (resume with --resume).
+// Data-parallel over MPI, unchanged: `mpirun -np 2 hyperppo_quadrotor --threads 1` (each rank
+// steps --envs environments of its own; --steps counts all ranks; rank 0 writes the outputs; the
+// evaluation of all architectures is split across ranks).
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -21,9 +24,12 @@
 #include <string>
 #include <vector>
 
+#include "../common/communicator.hpp"
 #include "nasrl/arch/search_space.hpp"
+#include "nasrl/core/communicator.hpp"
 #include "nasrl/deploy/c_header.hpp"
 #include "nasrl/env/bullet/quadrotor.hpp"
+#include "nasrl/eval/distributed.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/selection.hpp"
 #include "nasrl/rl/config_json.hpp"
@@ -160,6 +166,9 @@ nlohmann::json row_json(const eval::ArchitectureResult& row) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  nasrl_examples::JobCommunicator job(argc, argv);
+  core::Communicator& comm = job.get();
+  const bool root = comm.is_root();
   rl::PpoConfig config;
   config.num_envs = 128;
   config.rollout_steps = 64;
@@ -178,6 +187,7 @@ int main(int argc, char** argv) {
   try {
     if (!options.config_json.empty()) config = rl::load_config(options.config_json, config);
   } catch (const std::exception& error) {
+    if (comm.size() > 1) comm.abort(error.what());
     std::cerr << "hyperppo_quadrotor: " << error.what() << "\n";
     return 1;
   }
@@ -236,23 +246,27 @@ int main(int argc, char** argv) {
     config.std_mode = rl::std_mode_from_string(std_mode);
     config.sampler = arch::parse_sampling_mode(sampler);
     const fs::path out = options.out;
-    fs::create_directories(out);
+    if (root) fs::create_directories(out);
     config.csv_log = (out / "train.csv").string();
     config.checkpoint = (out / "checkpoint.ckpt").string();
-    rl::save_config(config, out / "config.json");
+    if (root) rl::save_config(config, out / "config.json");
     const auto quad = quad_config(options.scenario);
 
     const auto space = arch::SearchSpace::mlp();
-    std::cerr << "hyperppo_quadrotor: " << space.size() << " architectures, scenario "
-              << options.scenario << ", " << options.steps << " env steps\n";
+    if (root)
+      std::cerr << "hyperppo_quadrotor: " << space.size() << " architectures, scenario "
+                << options.scenario << ", " << options.steps << " env steps, " << comm.size()
+                << " rank(s)\n";
     const auto wall_start = std::chrono::steady_clock::now();
     env::bullet::QuadrotorConfig train_quad = quad;
     train_quad.episode_seconds = train_episode_seconds;
-    env::VecEnv<Quad> envs(config.num_envs, config.seed, config.env_threads, train_quad);
+    env::VecEnv<Quad> envs(config.num_envs, core::rank_seed(config.seed, comm.rank()),
+                           config.env_threads, train_quad);
     rl::HyperPpo<Quad> trainer(config, space, envs, core::Rng{config.seed});
+    if (comm.size() > 1) trainer.distribute(comm);
     if (!options.resume.empty()) {
       trainer.load_checkpoint(options.resume);
-      std::cerr << "resumed at iteration " << trainer.iteration() << "\n";
+      if (root) std::cerr << "resumed at iteration " << trainer.iteration() << "\n";
     }
 
     // Learning curve: a fixed probe set spread over the space (by parameter count), one episode
@@ -262,15 +276,19 @@ int main(int argc, char** argv) {
     for (int k = 0; k < options.probe_archs; ++k)
       probe.push_back(static_cast<std::size_t>(k) * (space.size() - 1) /
                       static_cast<std::size_t>(std::max(options.probe_archs - 1, 1)));
-    std::ofstream curve(out / "curve.csv");
-    curve << "env_steps,max_return,max_params,p90_return,p90_params,p80_return,p80_params\n";
+    std::ofstream curve;
+    if (root) {
+      curve.open(out / "curve.csv");
+      curve << "env_steps,max_return,max_params,p90_return,p90_params,p80_return,p80_params\n";
+    }
     auto probe_eval = [&](long env_steps) {
       eval::EvalOptions eval_options;
       eval_options.episodes = 1;
       eval_options.seed = config.seed + 77;
       const auto table = eval::evaluate_all(
-          [&](std::size_t i) { return trainer.ghn().estimate(space.at(probe[i])); }, probe.size(),
-          eval_envs, trainer.obs_norm(), eval_options);
+          comm, [&](std::size_t i) { return trainer.ghn().estimate(space.at(probe[i])); },
+          probe.size(), eval_envs, trainer.obs_norm(), eval_options);
+      if (!root) return;
       const auto picks = eval::select_thresholds(table, {90, 80});
       curve << env_steps << ',' << picks.max.mean_return << ',' << picks.max.params << ','
             << picks.at(90).mean_return << ',' << picks.at(90).params << ','
@@ -283,21 +301,24 @@ int main(int argc, char** argv) {
     const double train_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
-    std::cerr << "evaluating all " << space.size() << " architectures, " << options.eval_episodes
-              << " episodes each...\n";
+    if (root)
+      std::cerr << "evaluating all " << space.size() << " architectures, " << options.eval_episodes
+                << " episodes each...\n";
     eval::EvalOptions eval_options;
     eval_options.episodes = options.eval_episodes;
     eval_options.seed = config.seed + 2000;
-    eval_options.progress = [](std::size_t done, std::size_t count) {
-      std::fprintf(stderr, "\r  %zu / %zu", done, count);
-    };
+    if (root)
+      eval_options.progress = [](std::size_t done, std::size_t count) {
+        std::fprintf(stderr, "\r  %zu / %zu", done, count);
+      };
     const auto eval_start = std::chrono::steady_clock::now();
-    eval::ResultTable table =
-        eval::evaluate_all([&](std::size_t i) { return trainer.ghn().estimate(space.at(i)); },
-                           space.size(), eval_envs, trainer.obs_norm(), eval_options, quad_metrics);
-    std::fprintf(stderr, "\n");
+    eval::ResultTable table = eval::evaluate_all(
+        comm, [&](std::size_t i) { return trainer.ghn().estimate(space.at(i)); }, space.size(),
+        eval_envs, trainer.obs_norm(), eval_options, quad_metrics);
     const double eval_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - eval_start).count();
+    if (!root) return 0;  // rank 0 alone confirms, exports and writes the results
+    std::fprintf(stderr, "\n");
     eval::write_csv(table, out / "architectures.csv");
     eval::write_csv(eval::survival_curve(table, 200), out / "survival.csv");
     eval::write_csv(eval::pareto_front(table), out / "pareto.csv");
@@ -323,6 +344,7 @@ int main(int argc, char** argv) {
                            {"eval_episodes", options.eval_episodes},
                            {"seed", config.seed},
                            {"std_mode", std_mode},
+                           {"ranks", comm.size()},
                            {"max", row_json(picks.max)}};
     for (int p : percents) {
       results["min_max"][std::to_string(p)] = row_json(picks.at(p));
@@ -380,6 +402,7 @@ int main(int argc, char** argv) {
     plot_all(out, !probe.empty());
     std::printf("results in %s\n", out.c_str());
   } catch (const std::exception& error) {
+    if (comm.size() > 1) comm.abort(error.what());
     std::cerr << "hyperppo_quadrotor: " << error.what() << "\n";
     return 1;
   }
