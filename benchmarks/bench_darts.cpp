@@ -86,7 +86,7 @@ void run(benchmark::State& state, Policy policy, int iterations) {
     trainer.train(trainer.env_steps() + iterations * per_iteration);
     steps += iterations * per_iteration;
   }
-  state.counters["us_per_env_step"] = benchmark::Counter(
+  state.counters["s_per_1M_env_steps"] = benchmark::Counter(
       static_cast<double>(steps) * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["params"] = static_cast<double>(core::num_params(trainer.actor().policy(0)));
 }
