@@ -1,0 +1,65 @@
+#pragma once
+// What the walker examples share: the WalkerConfig flags, the per-episode metrics of an
+// evaluation (fell, distance walked), and gnuplot helpers.
+
+#include <CLI/CLI.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "nasrl/core/error.hpp"
+#include "nasrl/env/bullet/walker.hpp"
+
+namespace nasrl_examples {
+
+inline void add_walker_options(CLI::App& app, nasrl::env::bullet::WalkerConfig& walker) {
+  app.add_option("--terrain-roughness", walker.terrain_roughness,
+                 "walker terrain: 1 = BipedalWalker's, 0 = flat")
+      ->capture_default_str();
+  app.add_option("--physics-substeps", walker.physics_substeps,
+                 "Bullet steps per 50 Hz control step")
+      ->capture_default_str();
+  app.add_option("--episode-steps", walker.max_episode_steps, "control steps per episode")
+      ->capture_default_str();
+}
+
+// Per evaluation episode: 1 if it ended in a fall, and how far the hull got (m).
+inline std::map<std::string, double> walker_metrics(
+    const std::vector<nasrl::env::bullet::WalkerInfo>& infos) {
+  return {{"fall", infos.back().fell ? 1.0 : 0.0}, {"x_distance", infos.back().x_distance}};
+}
+
+inline void write_text(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  nasrl::core::require(static_cast<bool>(out), "cannot write '", path.string(), "'");
+  out << text;
+}
+
+// Draws a gnuplot script if gnuplot is installed; a missing or failing gnuplot is a note, not
+// an error (the CSVs are the results).
+inline void run_gnuplot(const std::filesystem::path& script) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
+    std::cerr << "note: gnuplot not found, " << script << " not drawn\n";
+    return;
+  }
+  const std::string command = "gnuplot '" + script.string() + "'";
+  if (std::system(command.c_str()) != 0) std::cerr << "note: gnuplot failed on " << script << "\n";
+}
+
+// Mean episode return over env steps from a trainer's CSV log (columns 2 and 4).
+inline void plot_training_curve(const std::filesystem::path& csv, const std::filesystem::path& png,
+                                const std::filesystem::path& script, const std::string& title) {
+  write_text(script, "set terminal pngcairo size 700,450\nset output '" + png.string() +
+                         "'\nset datafile separator ','\nset xlabel 'env steps'\nset ylabel "
+                         "'mean episode return (last 100 episodes)'\nset title '" +
+                         title + "'\nplot '" + csv.string() +
+                         "' every ::1 using 2:4 with lines notitle\n");
+  run_gnuplot(script);
+}
+
+}  // namespace nasrl_examples

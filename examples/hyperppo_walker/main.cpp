@@ -1,0 +1,264 @@
+// hyperppo_walker — HyperPPO (seed 000) over the 2800-architecture space on the Bullet planar
+// walker, then every architecture (or an evenly spread subset, --eval-archs) evaluated, the
+// max / 90 / 80 / 70 / 60 / 50 % picks made and a results table written. VSD vs CSD and biased
+// vs uniform sampling are the flags --std-mode and --sampler.
+//   hyperppo_walker --steps 20000000 --out runs/hyperppo_walker
+//   hyperppo_walker --std-mode vsd --sampler uniform --out runs/vsd_uniform
+//   hyperppo_walker --out runs/hyperppo_walker --resume runs/hyperppo_walker/checkpoint.ckpt
+// Every PpoConfig field is a flag (--help); --config loads a PpoConfig JSON that flags override.
+// Outputs in --out: config.json, walker.json, train.csv, learning_curve.png (mean training
+// return), curve.csv + probe_curve.png (probe-set max/90/80 over training), architectures.csv,
+// survival.csv, pareto.csv, survival.png, pareto.png, results.json, checkpoint.ckpt.
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "nasrl/arch/search_space.hpp"
+#include "nasrl/env/bullet/walker.hpp"
+#include "nasrl/eval/evaluate.hpp"
+#include "nasrl/eval/selection.hpp"
+#include "nasrl/rl/config_json.hpp"
+#include "nasrl/rl/hyper_ppo.hpp"
+
+#include "../common/ppo_cli.hpp"
+#include "../common/walker_common.hpp"
+
+namespace fs = std::filesystem;
+using namespace nasrl;
+using env::bullet::Walker;
+
+namespace {
+
+struct Options {
+  long steps = 20'000'000;
+  std::string out = "out/hyperppo_walker";
+  std::string resume;
+  std::string config_json;
+  int eval_episodes = 2;
+  int eval_archs = 0;  // 0 = the whole space
+  int eval_envs = 128;
+  int probe_archs = 8;
+  int probe_every = 40;  // iterations
+};
+
+// `count` indices spread evenly over [0, size) (the space is ordered by parameter count).
+std::vector<std::size_t> spread(std::size_t size, int count) {
+  std::vector<std::size_t> indices;
+  if (count <= 0 || static_cast<std::size_t>(count) >= size) {
+    for (std::size_t i = 0; i < size; ++i) indices.push_back(i);
+    return indices;
+  }
+  for (int k = 0; k < count; ++k)
+    indices.push_back(static_cast<std::size_t>(k) * (size - 1) /
+                      static_cast<std::size_t>(std::max(count - 1, 1)));
+  return indices;
+}
+
+nlohmann::json row_json(const eval::ArchitectureResult& row) {
+  nlohmann::json json{{"arch", row.arch},
+                      {"params", row.params},
+                      {"mean_return", row.mean_return},
+                      {"std_return", row.std_return}};
+  for (const auto& [name, value] : row.metrics) json[name] = value;
+  return json;
+}
+
+void plot_results(const fs::path& out, bool have_probe_curve) {
+  const std::string dir = out.string();
+  if (have_probe_curve) {
+    nasrl_examples::write_text(
+        out / "probe_curve.gp",
+        "set terminal pngcairo size 700,450\nset output '" + dir +
+            "/probe_curve.png'\nset datafile separator ','\nset xlabel 'env steps'\nset ylabel "
+            "'mean return (probe set)'\nset key bottom right\nplot '" +
+            dir +
+            "/curve.csv' every ::1 using 1:2 with lines title 'max', '' every ::1 using 1:4 "
+            "with lines title '90 %', '' every ::1 using 1:6 with lines title '80 %'\n");
+    nasrl_examples::run_gnuplot(out / "probe_curve.gp");
+  }
+  nasrl_examples::write_text(out / "survival.gp",
+                             "set terminal pngcairo size 700,450\nset output '" + dir +
+                                 "/survival.png'\nset datafile separator ','\nset xlabel 'mean "
+                                 "return x'\nset ylabel 'architectures with return >= x'\nplot '" +
+                                 dir +
+                                 "/survival.csv' every ::1 using 1:2 with lines lw 2 notitle\n");
+  nasrl_examples::run_gnuplot(out / "survival.gp");
+  nasrl_examples::write_text(
+      out / "pareto.gp",
+      "set terminal pngcairo size 700,450\nset output '" + dir +
+          "/pareto.png'\nset datafile separator ','\nset logscale x\nset xlabel 'parameters'\nset "
+          "ylabel 'mean return'\nplot '" +
+          dir +
+          "/architectures.csv' every ::1 using 3:4 with points pt 7 ps 0.4 title "
+          "'architectures', '" +
+          dir + "/pareto.csv' every ::1 using 3:4 with linespoints lw 2 title 'Pareto front'\n");
+  nasrl_examples::run_gnuplot(out / "pareto.gp");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  rl::PpoConfig config;
+  config.checkpoint_every = 100;  // a HyperPPO checkpoint is ~100 MB (GHN + Adam moments)
+  env::bullet::WalkerConfig walker;
+  Options options;
+  // --config gives the base values; every flag on the command line then overrides its field.
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--config") options.config_json = argv[i + 1];
+  try {
+    if (!options.config_json.empty()) config = rl::load_config(options.config_json, config);
+  } catch (const std::exception& error) {
+    std::cerr << "hyperppo_walker: " << error.what() << "\n";
+    return 1;
+  }
+
+  CLI::App app{
+      "HyperPPO on the Bullet planar walker: train every architecture of the search space at "
+      "once, evaluate them, pick the smallest good ones."};
+  app.add_option("--config", options.config_json, "PpoConfig JSON (flags override it)");
+  app.add_option("--steps", options.steps, "environment steps (in all, a resumed run included)")
+      ->capture_default_str();
+  app.add_option("--out", options.out, "output folder")->capture_default_str();
+  app.add_option("--resume", options.resume, "continue from this checkpoint");
+  app.add_option("--eval-episodes", options.eval_episodes, "evaluation episodes per architecture")
+      ->capture_default_str();
+  app.add_option("--eval-archs", options.eval_archs,
+                 "architectures evaluated after training, spread over the space (0 = all)")
+      ->capture_default_str();
+  app.add_option("--eval-envs", options.eval_envs, "environments of the evaluation")
+      ->capture_default_str();
+  app.add_option("--probe-archs", options.probe_archs,
+                 "architectures evaluated during training for the probe curve (0 = none)")
+      ->capture_default_str();
+  app.add_option("--probe-every", options.probe_every, "iterations between probe evaluations")
+      ->capture_default_str();
+  nasrl_examples::add_walker_options(app, walker);
+  nasrl_examples::add_ppo_config_options(app, config);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const fs::path out = options.out;
+    fs::create_directories(out);
+    if (app.count("--csv-log") == 0) config.csv_log = (out / "train.csv").string();
+    if (app.count("--checkpoint") == 0) config.checkpoint = (out / "checkpoint.ckpt").string();
+    rl::save_config(config, out / "config.json");
+    nasrl_examples::write_text(out / "walker.json",
+                               nlohmann::json{{"terrain_roughness", walker.terrain_roughness},
+                                              {"physics_substeps", walker.physics_substeps},
+                                              {"max_episode_steps", walker.max_episode_steps}}
+                                       .dump(2) +
+                                   "\n");
+
+    const auto space = arch::SearchSpace::mlp();
+    std::cerr << "hyperppo_walker: " << space.size() << " architectures, "
+              << rl::to_string(config.std_mode) << ", " << rl::sampling_mode_name(config.sampler)
+              << " sampling, " << options.steps << " env steps\n";
+    const auto wall_start = std::chrono::steady_clock::now();
+    env::VecEnv<Walker> envs(config.num_envs, config.seed, config.env_threads, walker);
+    rl::HyperPpo<Walker> trainer(config, space, envs, core::Rng{config.seed});
+    if (!options.resume.empty()) {
+      trainer.load_checkpoint(options.resume);
+      std::cerr << "resumed at iteration " << trainer.iteration() << "\n";
+    }
+
+    // Probe curve: a fixed set spread over the space, one episode each, every probe_every
+    // iterations. Appended on resume.
+    env::VecEnv<Walker> eval_envs(options.eval_envs, config.seed + 1000, config.env_threads,
+                                  walker);
+    // evaluate_all steps the environments it leaves idle too; a walker must be reset first.
+    eval_envs.reset();
+    const std::vector<std::size_t> probe = options.probe_archs > 0
+                                               ? spread(space.size(), options.probe_archs)
+                                               : std::vector<std::size_t>{};
+    const bool append_curve = !options.resume.empty() && fs::exists(out / "curve.csv");
+    std::ofstream curve(out / "curve.csv", append_curve ? std::ios::app : std::ios::trunc);
+    if (!append_curve)
+      curve << "env_steps,max_return,max_params,p90_return,p90_params,p80_return,p80_params\n";
+    auto probe_eval = [&](long env_steps) {
+      eval::EvalOptions probe_options;
+      probe_options.episodes = 1;
+      probe_options.seed = config.seed + 77;
+      const auto table = eval::evaluate_all(
+          [&](std::size_t i) { return trainer.ghn().estimate(space.at(probe[i])); }, probe.size(),
+          eval_envs, trainer.obs_norm(), probe_options);
+      const auto picks = eval::select_thresholds(table, {90, 80});
+      curve << env_steps << ',' << picks.max.mean_return << ',' << picks.max.params << ','
+            << picks.at(90).mean_return << ',' << picks.at(90).params << ','
+            << picks.at(80).mean_return << ',' << picks.at(80).params << std::endl;
+    };
+    if (!probe.empty() && !append_curve) probe_eval(trainer.env_steps());
+    trainer.train(options.steps, [&](const rl::IterationStats& stats) {
+      if (!probe.empty() && stats.iteration % options.probe_every == 0) probe_eval(stats.env_steps);
+    });
+    const double train_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    nasrl_examples::plot_training_curve(
+        config.csv_log, out / "learning_curve.png", out / "curve.gp",
+        "HyperPPO (" + rl::to_string(config.std_mode) + ") on the walker, sampled architectures");
+
+    const std::vector<std::size_t> evaluated = spread(space.size(), options.eval_archs);
+    std::cerr << "evaluating " << evaluated.size() << " architectures, " << options.eval_episodes
+              << " episodes each...\n";
+    eval::EvalOptions eval_options;
+    eval_options.episodes = options.eval_episodes;
+    eval_options.seed = config.seed + 2000;
+    eval_options.progress = [](std::size_t done, std::size_t count) {
+      std::fprintf(stderr, "\r  %zu / %zu", done, count);
+    };
+    const auto eval_start = std::chrono::steady_clock::now();
+    const eval::ResultTable table = eval::evaluate_all(
+        [&](std::size_t i) { return trainer.ghn().estimate(space.at(evaluated[i])); },
+        evaluated.size(), eval_envs, trainer.obs_norm(), eval_options,
+        nasrl_examples::walker_metrics);
+    std::fprintf(stderr, "\n");
+    const double eval_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - eval_start).count();
+    eval::write_csv(table, out / "architectures.csv");
+    eval::write_csv(eval::survival_curve(table, 200), out / "survival.csv");
+    eval::write_csv(eval::pareto_front(table), out / "pareto.csv");
+    const std::vector<int> percents{90, 80, 70, 60, 50};
+    const auto picks = eval::select_thresholds(table, percents);
+    const auto raw_picks = eval::select_thresholds(table, percents, eval::Normalisation::raw_ratio);
+
+    std::printf("\n%-8s %-18s %8s %12s %8s %12s\n", "pick", "architecture", "params", "mean return",
+                "falls %", "distance [m]");
+    auto print_row = [](const std::string& name, const eval::ArchitectureResult& row) {
+      std::printf("%-8s %-18s %8ld %12.2f %8.1f %12.2f\n", name.c_str(), row.arch.c_str(),
+                  static_cast<long>(row.params), row.mean_return, 100.0 * row.metrics.at("fall"),
+                  row.metrics.at("x_distance"));
+    };
+    print_row("max", picks.max);
+    for (int p : percents) print_row(std::to_string(p) + " %", picks.at(p));
+
+    nlohmann::json results{{"env_steps", trainer.env_steps()},
+                           {"train_seconds", train_seconds},
+                           {"eval_seconds", eval_seconds},
+                           {"architectures_in_space", space.size()},
+                           {"architectures_evaluated", evaluated.size()},
+                           {"eval_episodes", options.eval_episodes},
+                           {"seed", config.seed},
+                           {"std_mode", rl::to_string(config.std_mode)},
+                           {"sampler", rl::sampling_mode_name(config.sampler)},
+                           {"max", row_json(picks.max)}};
+    for (int p : percents) {
+      results["min_max"][std::to_string(p)] = row_json(picks.at(p));
+      results["raw_ratio"][std::to_string(p)] = row_json(raw_picks.at(p));
+    }
+    nasrl_examples::write_text(out / "results.json", results.dump(2) + "\n");
+    plot_results(out, !probe.empty());
+    std::printf("results in %s\n", out.c_str());
+  } catch (const std::exception& error) {
+    std::cerr << "hyperppo_walker: " << error.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,106 @@
+// ppo_walker — regular PPO with one fixed MLP on the Bullet planar walker (BipedalWalker's 14
+// non-lidar inputs): the baseline that HyperPPO, DARTS and the sparse policies are compared with.
+//   ppo_walker --policy-hidden 64 64 --steps 5000000 --out runs/ppo_walker
+//   ppo_walker --out runs/ppo_walker --resume runs/ppo_walker/checkpoint.ckpt --steps 10000000
+// Every PpoConfig field is a flag (--help); --config loads a PpoConfig JSON that flags override.
+// Outputs in --out: config.json, walker.json, train.csv, learning_curve.png, results.json
+// (deterministic evaluation: mean return, fall rate, distance walked), checkpoint.ckpt.
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include "nasrl/env/bullet/walker.hpp"
+#include "nasrl/eval/evaluate.hpp"
+#include "nasrl/rl/config_json.hpp"
+#include "nasrl/rl/ppo.hpp"
+
+#include "../common/ppo_cli.hpp"
+#include "../common/walker_common.hpp"
+
+namespace fs = std::filesystem;
+using namespace nasrl;
+using env::bullet::Walker;
+
+int main(int argc, char** argv) {
+  rl::PpoConfig config;
+  env::bullet::WalkerConfig walker;
+  long steps = 5'000'000;
+  std::string out_dir = "out/ppo_walker", resume, config_json;
+  int eval_episodes = 20;
+  // --config gives the base values; every flag on the command line then overrides its field.
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--config") config_json = argv[i + 1];
+  try {
+    if (!config_json.empty()) config = rl::load_config(config_json, config);
+  } catch (const std::exception& error) {
+    std::cerr << "ppo_walker: " << error.what() << "\n";
+    return 1;
+  }
+  CLI::App app{"Regular PPO with a fixed MLP policy on the Bullet planar walker."};
+  app.add_option("--config", config_json, "PpoConfig JSON (flags override it)");
+  app.add_option("--steps", steps, "environment steps (in all, a resumed run included)")
+      ->capture_default_str();
+  app.add_option("--out", out_dir, "output folder")->capture_default_str();
+  app.add_option("--resume", resume, "continue from this checkpoint");
+  app.add_option("--eval-episodes", eval_episodes, "evaluation episodes")->capture_default_str();
+  nasrl_examples::add_walker_options(app, walker);
+  nasrl_examples::add_ppo_config_options(app, config);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const fs::path out = out_dir;
+    fs::create_directories(out);
+    // The log and checkpoint go to --out unless given on the command line (a --config JSON of an
+    // earlier run names that run's files).
+    if (app.count("--csv-log") == 0) config.csv_log = (out / "train.csv").string();
+    if (app.count("--checkpoint") == 0) config.checkpoint = (out / "checkpoint.ckpt").string();
+    rl::save_config(config, out / "config.json");
+    nasrl_examples::write_text(out / "walker.json",
+                               nlohmann::json{{"terrain_roughness", walker.terrain_roughness},
+                                              {"physics_substeps", walker.physics_substeps},
+                                              {"max_episode_steps", walker.max_episode_steps}}
+                                       .dump(2) +
+                                   "\n");
+
+    env::VecEnv<Walker> envs(config.num_envs, config.seed, config.env_threads, walker);
+    rl::Ppo<Walker> ppo(config, envs, core::Rng{config.seed});
+    if (!resume.empty()) {
+      ppo.load_checkpoint(resume);
+      std::cerr << "ppo_walker: resumed at iteration " << ppo.iteration() << ", " << ppo.env_steps()
+                << " env steps\n";
+    }
+    const auto start = std::chrono::steady_clock::now();
+    ppo.train(steps);
+    const double train_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    env::VecEnv<Walker> eval_envs(eval_episodes, config.seed + 1000, config.env_threads, walker);
+    eval::EvalOptions options;
+    options.episodes = eval_episodes;
+    options.seed = config.seed + 2000;
+    const auto row = eval::evaluate_policy(ppo.policy(), eval_envs, ppo.obs_norm(), options,
+                                           nasrl_examples::walker_metrics);
+    const nlohmann::json results{{"arch", row.arch},
+                                 {"params", row.params},
+                                 {"env_steps", ppo.env_steps()},
+                                 {"train_seconds", train_seconds},
+                                 {"eval_episodes", eval_episodes},
+                                 {"mean_return", row.mean_return},
+                                 {"std_return", row.std_return},
+                                 {"fall_rate", row.metrics.at("fall")},
+                                 {"mean_x_distance", row.metrics.at("x_distance")}};
+    nasrl_examples::write_text(out / "results.json", results.dump(2) + "\n");
+    std::cout << results.dump(2) << "\n";
+    nasrl_examples::plot_training_curve(config.csv_log, out / "learning_curve.png",
+                                        out / "curve.gp", "PPO " + row.arch + " on the walker");
+  } catch (const std::exception& error) {
+    std::cerr << "ppo_walker: " << error.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
