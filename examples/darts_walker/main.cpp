@@ -418,8 +418,8 @@ void summarize(const Options& options, const fs::path& out) {
     std::ostringstream a;
     a << "set terminal pngcairo size " << 300 * panel_cols << "," << 260 * panel_rows + 40
       << "\nset output '" << (out / "alpha_weights.png").string()
-      << "'\nset termoption noenhanced\nset datafile separator ','\nset format x '%.0s%c'\nset "
-         "xtics font ',8'\nset yrange [0:1]\nset key top left font ',7'\n"
+      << "'\nset termoption noenhanced\nset datafile separator ','\nset format x '%.1s%c'\nset "
+         "xtics font ',8'\nset yrange [0:*]\nset key top left font ',7'\n"
       << "set multiplot layout " << panel_rows << "," << panel_cols
       << " title 'softmax(α) per edge c<cell>_n<node>_from<state> over env steps, seed "
       << seeds.front().first << "'\n";
