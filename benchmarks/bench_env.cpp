@@ -1,5 +1,7 @@
 // Environment throughput (issue 4): control steps per second for one environment and for
-// VecEnv<E> with 64 environments on 1 and 2 threads, for Pendulum and the Bullet quadrotor.
+// VecEnv<E> with 64 environments on 1 and 2 threads, for Pendulum, the Bullet quadrotor and the
+// walker (its single-env figures are in bench_walker). Pendulum also with 1024 envs, and with
+// every step forced through the pool, to show VecEnv's serial grain for tiny steps.
 // Baseline measured in the same run: a bare Bullet world with the quadrotor's setup (one box
 // btRigidBody with CCD, the bounded floor plane, the same broadphase and solver) stepped twice per
 // control step with a hover force and nothing else - the cost floor of the physics alone.
@@ -9,11 +11,14 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+
 #include <btBulletDynamicsCommon.h>
 
 #include "nasrl/core/rng.hpp"
 #include "nasrl/env/bullet/quadrotor.hpp"
 #include "nasrl/env/bullet/quadrotor_controller.hpp"
+#include "nasrl/env/bullet/walker.hpp"
 #include "nasrl/env/pendulum.hpp"
 #include "nasrl/env/vec_env.hpp"
 
@@ -22,6 +27,7 @@ using env::Pendulum;
 using env::VecEnv;
 using env::bullet::HoverController;
 using env::bullet::Quadrotor;
+using env::bullet::Walker;
 
 namespace {
 
@@ -48,18 +54,30 @@ void BM_PendulumStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PendulumStep);
 
+// Args: threads, envs, always_pool (1: every step through the worker pool, VecEnv's behaviour
+// before the serial grain; 0: the default, small steps on the calling thread).
 void BM_PendulumVecEnv(benchmark::State& state) {
-  VecEnv<Pendulum> envs(vec_envs, 1, static_cast<int>(state.range(0)));
+  const Index n = state.range(1);
+  VecEnv<Pendulum> envs(n, 1, static_cast<int>(state.range(0)));
+  if (state.range(2) != 0) envs.set_serial_below(0.0);
   envs.reset();
-  Matrix<double, 1, Dynamic> actions = Matrix<double, 1, Dynamic>::Constant(1, vec_envs, 0.3);
+  Matrix<double, 1, Dynamic> actions = Matrix<double, 1, Dynamic>::Constant(1, n, 0.3);
+  long pooled = 0;
   for (auto _ : state) {
     envs.step(actions);
+    pooled += envs.last_step_parallel() ? 1 : 0;
     actions = -actions;
     benchmark::DoNotOptimize(envs.rewards().data());
   }
-  set_rate(state, vec_envs);
+  set_rate(state, n);
+  state.counters["pooled_fraction"] =
+      static_cast<double>(pooled) /
+      static_cast<double>(std::max<std::int64_t>(state.iterations(), 1));
 }
-BENCHMARK(BM_PendulumVecEnv)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
+BENCHMARK(BM_PendulumVecEnv)
+    ->ArgNames({"threads", "envs", "always_pool"})
+    ->ArgsProduct({{1, 2}, {64, 1024}, {0, 1}})
+    ->UseRealTime();
 
 // The quadrotor's floor: a plane with the room's floor as bounding box.
 struct RoomFloor : btStaticPlaneShape {
@@ -171,6 +189,21 @@ void BM_QuadrotorVecEnvRandom(benchmark::State& state) {
   set_rate(state, vec_envs);
 }
 BENCHMARK(BM_QuadrotorVecEnvRandom)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
+
+// Uniform random actions: falls and auto-resets every few hundred steps (early training).
+void BM_WalkerVecEnvRandom(benchmark::State& state) {
+  VecEnv<Walker> envs(vec_envs, 1, static_cast<int>(state.range(0)));
+  envs.reset();
+  core::Rng rng(6);
+  Matrix<double, 4, Dynamic> actions(4, vec_envs);
+  for (auto _ : state) {
+    for (Index i = 0; i < actions.size(); ++i) actions(i) = rng.uniform(-1.0, 1.0);
+    envs.step(actions);
+    benchmark::DoNotOptimize(envs.rewards().data());
+  }
+  set_rate(state, vec_envs);
+}
+BENCHMARK(BM_WalkerVecEnvRandom)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
 
 }  // namespace
 

@@ -10,11 +10,19 @@
 // instead of stalling the step. Workers spin briefly and then sleep on an atomic wait, so an idle
 // pool costs no CPU.
 //
+// Grain: a step whose work is too small to share (64 Pendulums take ~2 us; handing chunks to
+// another core costs about as much) runs on the calling thread alone. The time per environment
+// is measured (on the calling thread's own share when the pool works, on one step in 16 when it
+// does not), and a step goes to the pool only while that estimate times n exceeds serial_below
+// (default 20 us, see set_serial_below). Which thread steps an env never changes its result, so
+// this choice, which depends on timing, cannot change any rollout.
+//
 // Flags are std::vector<char> (1 = true) rather than std::vector<bool> so that threads may write
 // neighbouring entries concurrently.
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -98,6 +106,19 @@ class VecEnv {
 
   [[nodiscard]] Index size() const { return static_cast<Index>(envs_.size()); }
   [[nodiscard]] int threads() const { return threads_; }
+
+  // Steps whose measured work (time per env x n) is below `seconds` run on the calling thread;
+  // 0 sends every step to the pool. Resets always use the pool.
+  void set_serial_below(double seconds) {
+    core::require(std::isfinite(seconds) && seconds >= 0.0, "VecEnv::set_serial_below: ", seconds,
+                  " s, expected a finite value >= 0");
+    serial_below_ = seconds;
+  }
+  [[nodiscard]] double serial_below() const { return serial_below_; }
+  // Whether the last step() used the worker threads (false with one thread).
+  [[nodiscard]] bool last_step_parallel() const { return last_step_parallel_; }
+  // The current estimate of one env's step time (s), 0 before the first step.
+  [[nodiscard]] double seconds_per_env_step() const { return seconds_per_env_; }
 
   // Starts a new episode in every environment; returns the first observations (obs_dim x n).
   const Observations& reset() {
@@ -199,12 +220,27 @@ class VecEnv {
 
   void run(Job job) {
     job_ = job;
+    const bool parallel = threads_ > 1 && (job == Job::reset || wants_pool());
+    if (job == Job::step) last_step_parallel_ = parallel;
+    if (!parallel) {
+      // Timed only where the estimate matters (a pool exists), and on one step in 16: two clock
+      // reads cost ~0.1 us here, 5 % of a 64-Pendulum step.
+      const bool timed = threads_ > 1 && job == Job::step && serial_steps_++ % 16 == 0;
+      const auto start =
+          timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+      const Index done = work_alone();
+      if (timed) measure(start, done);
+      rethrow_first_failure();
+      return;
+    }
     const std::uint32_t generation = generation_.load(std::memory_order_relaxed) + 1;
     completed_.store(0, std::memory_order_relaxed);
     claims_.store(std::uint64_t{generation} << 32, std::memory_order_relaxed);
     generation_.store(generation, std::memory_order_release);  // publishes all of the above
-    if (threads_ > 1) generation_.notify_all();
-    work(0, generation);
+    generation_.notify_all();
+    const auto start = std::chrono::steady_clock::now();  // the wake-up is not the envs' work
+    const Index own = work(0, generation);
+    if (job == Job::step) measure(start, own);
     // Wait only for chunks other threads have claimed; a worker that has not woken up yet
     // finds nothing left to claim and is not waited for.
     Index done = completed_.load(std::memory_order_acquire);
@@ -214,6 +250,50 @@ class VecEnv {
       completed_.wait(done, std::memory_order_acquire);
       done = completed_.load(std::memory_order_acquire);
     }
+    rethrow_first_failure();
+  }
+
+  // Serial grain with hysteresis (the pool again only above 1.5 x serial_below), so that a cost
+  // near the threshold does not flip the mode every step.
+  [[nodiscard]] bool wants_pool() const {
+    if (serial_below_ <= 0.0 || seconds_per_env_ <= 0.0) return serial_below_ <= 0.0;
+    const double work = seconds_per_env_ * static_cast<double>(size());
+    return last_step_parallel_ ? work >= serial_below_ : work >= 1.5 * serial_below_;
+  }
+
+  // Folds the calling thread's time per env of this step into the estimate.
+  void measure(std::chrono::steady_clock::time_point start, Index envs) {
+    if (envs <= 0) return;
+    double per_env =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
+        static_cast<double>(envs);
+    if (seconds_per_env_ <= 0.0) {
+      seconds_per_env_ = per_env;
+      return;
+    }
+    // A sample is capped at 4x the estimate: a preempted step (milliseconds) must not send a
+    // thousand tiny steps to the pool, while a real rise still passes within a few steps.
+    per_env = std::min(per_env, 4.0 * seconds_per_env_);
+    seconds_per_env_ = 0.75 * seconds_per_env_ + 0.25 * per_env;
+  }
+
+  // Every env on the calling thread, with the pool's failure handling; returns the envs done.
+  Index work_alone() {
+    for (Index i = 0; i < size(); ++i) {
+      try {
+        if (job_ == Job::reset)
+          observations_.col(i) = start_episode(i);
+        else
+          step_one(i);
+      } catch (...) {
+        auto& failure = errors_.front();
+        if (!failure.error) failure = {i, std::current_exception()};
+      }
+    }
+    return size();
+  }
+
+  void rethrow_first_failure() {
     // The failure of the lowest env index, whichever thread met it.
     Failure* first = nullptr;
     for (auto& failure : errors_)
@@ -241,8 +321,8 @@ class VecEnv {
 
   // Runs chunks of envs until none is left; an exception stops this thread's env loop but its
   // chunk still counts as completed, so the caller never hangs.
-  void work(int slot, std::uint32_t generation) {
-    Index begin = 0, end = 0;
+  Index work(int slot, std::uint32_t generation) {
+    Index begin = 0, end = 0, done = 0;
     while (claim(generation, begin, end)) {
       for (Index i = begin; i < end; ++i) {
         try {
@@ -257,9 +337,11 @@ class VecEnv {
         }
       }
       const Index count = end - begin;
+      done += count;
       if (completed_.fetch_add(count, std::memory_order_acq_rel) + count == size())
         completed_.notify_one();
     }
+    return done;
   }
 
   typename E::Observation start_episode(Index i) {
@@ -325,6 +407,10 @@ class VecEnv {
 
   int threads_ = 1;
   Index chunk_ = 1;
+  double serial_below_ = 20e-6;  // s
+  double seconds_per_env_ = 0.0;
+  bool last_step_parallel_ = false;
+  std::uint64_t serial_steps_ = 0;
   Job job_ = Job::reset;
   std::vector<Failure> errors_;  // one slot per thread
   std::atomic<std::uint32_t> generation_{0};
