@@ -4,7 +4,8 @@
 // cells given the supernet's wall-clock, its best cell retrained like DARTS' cell.
 //   darts_walker --seeds 1 2 3 --search-steps 300000 --retrain-steps 300000 --out out/darts_walker
 // The methods of one seed can run in separate processes (--methods), random after darts, since
-// its budget is the supernet's measured wall-clock (seed_<s>/darts.json); --summarize then reads
+// its budget is the supernet's measured wall-clock (seed_<s>/darts.json, written as soon as the
+// search ends); --summarize then reads
 // every seed folder and writes table.md, table.csv, learning_curves.png, alpha_weights.png
 // (first seed) and cell.dot (first seed). Per seed: <method>_train.csv (trainer log),
 // alpha_weights.csv, cell.txt/cell.dot, random_candidates.csv, <method>.json.
@@ -198,6 +199,8 @@ void run_darts(const Options& options, const rl::PpoConfig& config, std::uint64_
             options.eval_episodes, seed + 100, [&](auto& trainer, const rl::IterationStats& stats) {
               alpha_log.write(stats.iteration, stats.env_steps, trainer.actor().policy(0));
             });
+  // Written now so that the random search of this seed (its budget) can start in parallel.
+  write_json(dir / "darts.json", {{"search", to_json("darts supernet", search, "supernet")}});
   core::Rng discretize_rng = rng.split(2);
   CellPolicy cell = darts::discretize(supernet, options.keep, discretize_rng);
   std::ofstream(dir / "cell.txt") << cell.torso().to_string();
@@ -337,7 +340,7 @@ void summarize(const Options& options, const fs::path& out) {
     if (fs::exists(dir / "darts.json")) {
       const auto j = nlohmann::json::parse(std::ifstream(dir / "darts.json"));
       add(j["search"], 0);
-      add(j["retrain"], j["search"]["seconds"].get<double>());
+      if (j.contains("retrain")) add(j["retrain"], j["search"]["seconds"].get<double>());
     }
     if (fs::exists(dir / "random.json")) {
       const auto j = nlohmann::json::parse(std::ifstream(dir / "random.json"));
@@ -383,7 +386,7 @@ void summarize(const Options& options, const fs::path& out) {
   plot << "set terminal pngcairo size 900,550\nset output '"
        << (out / "learning_curves.png").string()
        << "'\nset termoption noenhanced\nset datafile separator ','\nset key bottom right\nset "
-          "xlabel 'env steps'\n"
+          "xlabel 'env steps'\nset format x '%.1s%c'\n"
           "set ylabel 'training return (last 100 episodes)'\nset title 'darts_walker: "
        << seeds.size() << " seed(s)'\nplot ";
   bool first_plot = true;
