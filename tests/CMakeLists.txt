@@ -9,6 +9,10 @@ endif()
 
 add_library(nasrl_catch_main OBJECT catch_main.cpp)
 target_link_libraries(nasrl_catch_main PUBLIC Catch2::Catch2 nasrl::nasrl)
+if(TARGET nasrl::mpi)  # MPI modules: MPI_Init around the Catch2 session
+  add_library(nasrl_mpi_catch_main OBJECT mpi_catch_main.cpp)
+  target_link_libraries(nasrl_mpi_catch_main PUBLIC Catch2::Catch2 nasrl::mpi)
+endif()
 
 # Modules that need an optional dependency.
 set(nasrl_bullet_modules env_bullet)
@@ -34,7 +38,9 @@ foreach(dir IN LISTS nasrl_test_dirs)
   endif()
   add_executable(test_${module} ${sources})
   target_link_libraries(test_${module} PRIVATE Catch2::Catch2 nasrl::nasrl)
-  if(NOT module IN_LIST nasrl_mpi_modules)  # MPI modules bring their own main (MPI_Init)
+  if(module IN_LIST nasrl_mpi_modules)
+    target_link_libraries(test_${module} PRIVATE nasrl_mpi_catch_main)
+  else()
     target_link_libraries(test_${module} PRIVATE nasrl_catch_main)
   endif()
   if(module IN_LIST nasrl_bullet_modules)

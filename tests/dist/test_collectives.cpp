@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 #include <stdexcept>
 
-#include "dist_world.hpp"
+#include "../support/mpi_world.hpp"
 #include "nasrl/core/communicator.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/nn/mlp.hpp"

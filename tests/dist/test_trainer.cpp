@@ -2,7 +2,7 @@
 #include <cstring>
 #include <set>
 
-#include "dist_world.hpp"
+#include "../support/mpi_world.hpp"
 #include "nasrl/arch/search_space.hpp"
 #include "nasrl/env/pendulum.hpp"
 #include "nasrl/eval/distributed.hpp"

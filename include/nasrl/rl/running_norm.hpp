@@ -59,22 +59,21 @@ class RunningNorm {
     core::require(batch.rows() == size(), "RunningNorm::update: batch has ", batch.rows(),
                   " rows, expected ", size());
     const Index stride = 1 + 2 * size();
-    mine_.resize(static_cast<std::size_t>(stride));
+    mine_.assign(static_cast<std::size_t>(stride), 0.0);
     all_.resize(static_cast<std::size_t>(stride * comm.size()));
-    Eigen::Map<Eigen::VectorXd> local(mine_.data(), stride);
-    local.setZero();
     if (batch.cols() > 0) {
-      local[0] = static_cast<double>(batch.cols());
-      local.segment(1, size()) = batch.template cast<double>().rowwise().mean();
-      local.segment(1 + size(), size()) =
-          (batch.template cast<double>().colwise() - local.segment(1, size()))
-              .rowwise()
-              .squaredNorm();
+      const Vector<double, Dim> batch_mean = batch.template cast<double>().rowwise().mean();
+      const Vector<double, Dim> batch_m2 =
+          (batch.template cast<double>().colwise() - batch_mean).rowwise().squaredNorm();
+      mine_[0] = static_cast<double>(batch.cols());
+      std::copy(batch_mean.data(), batch_mean.data() + size(), mine_.begin() + 1);
+      std::copy(batch_m2.data(), batch_m2.data() + size(), mine_.begin() + 1 + size());
     }
     comm.allgather(mine_, all_);
     for (int r = 0; r < comm.size(); ++r) {
-      const Eigen::Map<const Eigen::VectorXd> part(all_.data() + r * stride, stride);
-      merge(part.segment(1, size()), part.segment(1 + size(), size()), part[0]);
+      const double* part = all_.data() + r * stride;
+      merge(Eigen::Map<const Vector<double, Dim>>(part + 1, size()),
+            Eigen::Map<const Vector<double, Dim>>(part + 1 + size(), size()), part[0]);
     }
   }
 

@@ -1,9 +1,9 @@
-// Catch2 under MPI: every rank runs the same test cases in the same order, so the collectives
-// inside them match up. A failed check on one rank is reported by that rank.
+// The Catch2 main of MPI test modules: every rank runs the same test cases in the same order, so
+// the collectives inside them match up. A failed check on one rank is reported by that rank.
 #define CATCH_CONFIG_RUNNER
 #include <catch2/catch.hpp>
 
-#include "dist_world.hpp"
+#include "support/mpi_world.hpp"
 
 namespace {
 nasrl::dist::MpiCommunicator* world_communicator = nullptr;
