@@ -420,12 +420,12 @@ void summarise(const fs::path& out) {
         arch + " (" + std::to_string(runs.size()) + (runs.size() == 1 ? " seed)" : " seeds)");
     curve_plot += std::string(curve_plot.empty() ? "plot " : ", ") + "'" +
                   (out / ("curve_" + arch + ".csv")).string() +
-                  "' every ::1 using 1:2 with lines title '" + title + "'";
+                  "' every ::1 using 1:2 with lines lw 2 title '" + title + "'";
     for (int l = 0; l < 2; ++l)
       sparsity_plot[l] += std::string(sparsity_plot[l].empty() ? "plot " : ", ") + "'" +
                           (out / ("sparsity_" + arch + ".csv")).string() +
-                          "' every ::1 using 1:" + std::to_string(l + 2) + " with lines title '" +
-                          arch + "'";
+                          "' every ::1 using 1:" + std::to_string(l + 2) +
+                          " with lines lw 2 title '" + arch + "'";
   }
   eval::detail::write_atomically(out / "summary.csv", csv.str(), "sparse_walker");
   if (mean_return_of.contains("dense")) {
@@ -462,8 +462,8 @@ void summarise(const fs::path& out) {
      << curve_plot << "\n";
   for (int l = 0; l < 2; ++l)
     gp << "set output '" << (out / ("sparsity_h" + std::to_string(l + 1) + ".png")).string()
-       << "'\nset ylabel 'sparsity of hidden layer " << l + 1
-       << " (|w| < 10 % of the unit max; mean over seeds)'\nset yrange [0:1]\n"
+       << "'\nset ylabel 'hidden layer " << l + 1
+       << " sparsity (mean over seeds)'\nset yrange [0:1]\n"
        << sparsity_plot[l] << "\nunset yrange\n";
   gp.close();
   run_gnuplot(script);
@@ -505,7 +505,7 @@ int main(int argc, char** argv) {
   app.add_option("--archs", archs,
                  "architectures: dense l1 sparse50 sparse70 tree2 tree43 softmax remoid")
       ->capture_default_str();
-  app.add_option("--seeds", seeds, "seeds, one run per architecture and seed")
+  app.add_option("--seeds", seeds, "seeds, one run per architecture and seed (each run's --seed)")
       ->capture_default_str();
   app.add_option("--out", out_dir, "study folder")->capture_default_str();
   app.add_flag("--summary-only", summary_only, "only rebuild the table and plots from the runs");
