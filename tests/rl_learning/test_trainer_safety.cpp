@@ -164,3 +164,42 @@ TEST_CASE("an interrupted and resumed run ends with exactly the uninterrupted pa
   REQUIRE(parameters_of(resumed) == parameters_of(uninterrupted));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a resumed run reports the uninterrupted run's mean episode return",
+          "[trainer][resume]") {
+  const auto dir = temp_dir("resume_returns");
+  rl::PpoConfig config = small_config();
+  config.num_envs = 2;
+  config.rollout_steps = 128;  // Pendulum episodes (200 steps) end during iteration 2
+  config.minibatches = 2;
+  const long total = 4 * config.samples_per_iteration();
+  env::VecEnv<env::Pendulum> envs_a(config.num_envs, 5, 1);
+  rl::Ppo<env::Pendulum> uninterrupted(config, envs_a, core::Rng{2});
+  std::vector<double> expected;
+  uninterrupted.train(
+      total, [&](const rl::IterationStats& s) { expected.push_back(s.mean_episode_return); });
+
+  const auto checkpoint = dir / "run.ckpt";
+  {
+    env::VecEnv<env::Pendulum> envs_b(config.num_envs, 5, 1);
+    rl::Ppo<env::Pendulum> first_half(config, envs_b, core::Rng{2});
+    first_half.train(total, [&](const rl::IterationStats& stats) {
+      if (stats.iteration == 2) {
+        first_half.save_checkpoint(checkpoint);
+        first_half.request_stop();
+      }
+    });
+  }
+  env::VecEnv<env::Pendulum> envs_c(config.num_envs, 5, 1);
+  rl::Ppo<env::Pendulum> resumed(config, envs_c, core::Rng{2});
+  resumed.load_checkpoint(checkpoint);
+  std::vector<double> after_resume;
+  resumed.train(
+      total, [&](const rl::IterationStats& s) { after_resume.push_back(s.mean_episode_return); });
+  REQUIRE(expected.size() == 4);
+  REQUIRE(after_resume.size() == 2);
+  REQUIRE(std::isfinite(expected[1]));
+  CHECK(after_resume[0] == expected[2]);
+  CHECK(after_resume[1] == expected[3]);
+  std::filesystem::remove_all(dir);
+}

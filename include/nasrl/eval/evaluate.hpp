@@ -14,8 +14,9 @@
 // reset with episode_seed(seed, k) through VecEnv::env(j).reset, bypassing the VecEnv's own
 // episode seeds. Differences between rows therefore come from the policies, not from the luck of
 // the draw, and the table is bitwise identical for any number of environments (>= episodes) and
-// threads. The VecEnv is reset() at the end, so a training VecEnv would restart its episodes;
-// evaluate on a VecEnv of its own.
+// threads. The VecEnv is reset() at the start (environments left idle by a wave are stepped with
+// zero actions, so they must hold a valid episode) and at the end, so a training VecEnv would
+// restart its episodes; evaluate on a VecEnv of its own.
 
 #include <algorithm>
 #include <atomic>
@@ -225,6 +226,7 @@ ResultTable evaluate_all(PolicyOfIndex&& policy_of_index, std::size_t count, env
 
   // Thread `block` computes the actions of a contiguous share of the wave's policies; each
   // policy writes only its own columns, so the result does not depend on the split.
+  envs.reset();
   std::size_t wave = 0;  // policies in the current wave
   detail::ForwardPool pool(options.threads > 0 ? options.threads : envs.threads());
   const std::function<void(int)> forward_block = [&](int block) {

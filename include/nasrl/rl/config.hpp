@@ -27,7 +27,7 @@ struct PpoConfig {
   double learning_rate = 0.00295;
   core::Schedule lr_schedule = core::Schedule::linear;
   double final_learning_rate = 0.0;
-  bool kl_adaptive = false;  // overrides lr_schedule
+  bool kl_adaptive = false;  // overrides lr_schedule; starts at learning_rate clamped to [min, max]
   double target_kl = 0.008;
   double max_learning_rate = 2e-3;
   double min_learning_rate = 1e-6;
@@ -88,6 +88,12 @@ inline void validate(const PpoConfig& c, int groups) {
           "divisible by minibatches = ",
           c.minibatches);
   require(c.learning_rate > 0, "PpoConfig: learning_rate = ", c.learning_rate, ", expected > 0");
+  if (c.kl_adaptive) {
+    require(c.min_learning_rate > 0 && c.min_learning_rate <= c.max_learning_rate,
+            "PpoConfig: kl_adaptive with min_learning_rate = ", c.min_learning_rate,
+            " and max_learning_rate = ", c.max_learning_rate, ", expected 0 < min <= max");
+    require(c.target_kl > 0, "PpoConfig: target_kl = ", c.target_kl, ", expected > 0");
+  }
   require(c.gamma > 0 && c.gamma <= 1, "PpoConfig: gamma = ", c.gamma, ", expected (0, 1]");
   require(c.gae_lambda >= 0 && c.gae_lambda <= 1, "PpoConfig: gae_lambda = ", c.gae_lambda,
           ", expected [0, 1]");

@@ -100,6 +100,10 @@ class Trainer {
     core::require(envs.size() == config.num_envs, "Trainer: the VecEnv has ", envs.size(),
                   " environments, the config says num_envs = ", config.num_envs);
     critic_.init_orthogonal(rng_, std::sqrt(2.0), 1.0);
+    // The KL-adaptive rule moves the rate within [min, max]; it starts there too.
+    if (config_.kl_adaptive)
+      adam_.set_learning_rate(
+          std::clamp(config_.learning_rate, config_.min_learning_rate, config_.max_learning_rate));
     const Index samples = static_cast<Index>(steps_) * envs_count_;
     inputs_.resize(critic_in, samples);
     actions_.resize(act_dim, samples);
@@ -204,6 +208,14 @@ class Trainer {
     obs_norm_.save(writer, "obs_norm");
     return_norm_.save(writer, "return_norm");
     writer.add_matrix("trainer/current_obs", current_obs_);
+    Eigen::MatrixXd recent(2, static_cast<Index>(recent_returns_.size()));
+    for (std::size_t k = 0; k < recent_returns_.size(); ++k) {
+      recent(0, static_cast<Index>(k)) = recent_returns_[k];
+      recent(1, static_cast<Index>(k)) = recent_lengths_[k];
+    }
+    // The window of the progress line's mean return.
+    writer.add_int("trainer/recent_episode_count", recent.cols());
+    writer.add_matrix("trainer/recent_episodes", recent);
     if constexpr (env::SnapshotEnv<E>) envs_.save(writer, "envs");
     writer.write(path);
   }
@@ -239,6 +251,19 @@ class Trainer {
     return_norm_.load(reader, "return_norm");
     current_obs_.resize(obs_dim, envs_count_);
     reader.read_matrix("trainer/current_obs", current_obs_);
+    recent_returns_.clear();
+    recent_lengths_.clear();
+    if (reader.contains("trainer/recent_episodes")) {  // absent in checkpoints before 2026-12-12
+      const auto count = reader.read_int("trainer/recent_episode_count");
+      core::require(count >= 0 && count <= 100, "checkpoint '", path.string(),
+                    "': trainer/recent_episode_count = ", count, ", expected 0..100");
+      Eigen::MatrixXd recent(2, static_cast<Index>(count));
+      reader.read_matrix("trainer/recent_episodes", recent);
+      for (Index k = 0; k < recent.cols(); ++k) {
+        recent_returns_.push_back(recent(0, k));
+        recent_lengths_.push_back(recent(1, k));
+      }
+    }
     if (comm_ != nullptr && comm_->rank() > 0) {
       // The file holds rank 0's environments and streams: other ranks restart their episodes.
       rng_ = rng_.split(rank_stream());
