@@ -2,13 +2,14 @@
 // (α and θ trained jointly by PPO), (2) discretisation δ(α) into a small cell, (3) retraining
 // that cell from scratch; against (a) the fixed 64-64 MLP and (b) random search over discrete
 // cells given the supernet's wall-clock, its best cell retrained like DARTS' cell.
-//   darts_walker --seeds 1 2 3 --search-steps 300000 --retrain-steps 300000 --out out/darts_walker
+//   darts_walker --seeds 1 2 3 --out out/darts_walker   (the study of docs/darts.md)
+//   darts_walker --seeds 1 --search-steps 300000 --retrain-steps 300000 --candidate-steps 75000
 // The methods of one seed can run in separate processes (--methods), random after darts, since
 // its budget is the supernet's measured wall-clock (seed_<s>/darts.json, written as soon as the
-// search ends); --summarize then reads
-// every seed folder and writes table.md, table.csv, learning_curves.png, alpha_weights.png
-// (first seed) and cell.dot (first seed). Per seed: <method>_train.csv (trainer log),
-// alpha_weights.csv, cell.txt/cell.dot, random_candidates.csv, <method>.json.
+// search ends); --summarize then reads every seed folder and writes table.md, table.csv,
+// learning_curves.png, alpha_weights.png (first seed) and cell.dot (first seed). Per seed:
+// <method>_train.csv (trainer log), alpha_weights.csv, cell.txt/cell.dot, random_candidates.csv,
+// <method>.json.
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -53,9 +54,10 @@ using MlpPolicy = nn::DynamicMlp<float, nn::Relu>;
 struct Options {
   std::vector<std::uint64_t> seeds{1, 2, 3};
   std::vector<std::string> methods{"darts", "random", "mlp"};
-  long search_steps = 300'000;
-  long retrain_steps = 300'000;
-  long candidate_steps = 75'000;   // per random-search candidate
+  // The study of docs/darts.md (25-45 min per seed on the shared 2-core machine).
+  long search_steps = 2'000'000;
+  long retrain_steps = 2'000'000;
+  long candidate_steps = 200'000;  // per random-search candidate
   double alpha_learning_rate = 0;  // 0: the PPO learning rate
   Index width = 16;
   Index num_cells = 1;
