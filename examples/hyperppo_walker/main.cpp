@@ -9,6 +9,8 @@
 // Outputs in --out: config.json, walker.json, train.csv, learning_curve.png (mean training
 // return), curve.csv + probe_curve.png (probe-set max/90/80 over training), architectures.csv,
 // survival.csv, pareto.csv, survival.png, pareto.png, results.json, checkpoint.ckpt.
+// Data-parallel under MPI, unchanged: `mpirun -np K hyperppo_walker --env-threads 1 ...`
+// (rank-specific environments, --steps counts all ranks, rank 0 writes the outputs).
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -24,11 +26,13 @@
 
 #include "nasrl/arch/search_space.hpp"
 #include "nasrl/env/bullet/walker.hpp"
+#include "nasrl/eval/distributed.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/selection.hpp"
 #include "nasrl/rl/config_json.hpp"
 #include "nasrl/rl/hyper_ppo.hpp"
 
+#include "../common/communicator.hpp"
 #include "../common/ppo_cli.hpp"
 #include "../common/walker_common.hpp"
 
@@ -107,6 +111,9 @@ void plot_results(const fs::path& out, bool have_probe_curve) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  nasrl_examples::JobCommunicator job(argc, argv);
+  core::Communicator& comm = job.get();
+  const bool root = comm.is_root();
   rl::PpoConfig config;
   config.checkpoint_every = 100;  // a HyperPPO checkpoint is ~100 MB (GHN + Adam moments)
   env::bullet::WalkerConfig walker;
@@ -117,6 +124,7 @@ int main(int argc, char** argv) {
   try {
     if (!options.config_json.empty()) config = rl::load_config(options.config_json, config);
   } catch (const std::exception& error) {
+    if (comm.size() > 1) comm.abort(error.what());
     std::cerr << "hyperppo_walker: " << error.what() << "\n";
     return 1;
   }
@@ -147,49 +155,54 @@ int main(int argc, char** argv) {
 
   try {
     const fs::path out = options.out;
-    fs::create_directories(out);
+    if (root) fs::create_directories(out);
     if (app.count("--csv-log") == 0) config.csv_log = (out / "train.csv").string();
     if (app.count("--checkpoint") == 0) config.checkpoint = (out / "checkpoint.ckpt").string();
-    rl::save_config(config, out / "config.json");
-    nasrl_examples::write_text(out / "walker.json",
-                               nlohmann::json{{"terrain_roughness", walker.terrain_roughness},
-                                              {"physics_substeps", walker.physics_substeps},
-                                              {"max_episode_steps", walker.max_episode_steps}}
-                                       .dump(2) +
-                                   "\n");
+    if (root) rl::save_config(config, out / "config.json");
+    if (root)
+      nasrl_examples::write_text(out / "walker.json",
+                                 nlohmann::json{{"terrain_roughness", walker.terrain_roughness},
+                                                {"physics_substeps", walker.physics_substeps},
+                                                {"max_episode_steps", walker.max_episode_steps}}
+                                         .dump(2) +
+                                     "\n");
 
     const auto space = arch::SearchSpace::mlp();
-    std::cerr << "hyperppo_walker: " << space.size() << " architectures, "
-              << rl::to_string(config.std_mode) << ", " << rl::sampling_mode_name(config.sampler)
-              << " sampling, " << options.steps << " env steps\n";
+    if (root)
+      std::cerr << "hyperppo_walker: " << comm.size() << " rank(s), " << space.size()
+                << " architectures, " << rl::to_string(config.std_mode) << ", "
+                << rl::sampling_mode_name(config.sampler) << " sampling, " << options.steps
+                << " env steps\n";
     const auto wall_start = std::chrono::steady_clock::now();
-    env::VecEnv<Walker> envs(config.num_envs, config.seed, config.env_threads, walker);
+    env::VecEnv<Walker> envs(config.num_envs, core::rank_seed(config.seed, comm.rank()),
+                             config.env_threads, walker);
     rl::HyperPpo<Walker> trainer(config, space, envs, core::Rng{config.seed});
+    if (comm.size() > 1) trainer.distribute(comm);
     if (!options.resume.empty()) {
       trainer.load_checkpoint(options.resume);
-      std::cerr << "resumed at iteration " << trainer.iteration() << "\n";
+      if (root) std::cerr << "resumed at iteration " << trainer.iteration() << "\n";
     }
 
     // Probe curve: a fixed set spread over the space, one episode each, every probe_every
     // iterations. Appended on resume.
     env::VecEnv<Walker> eval_envs(options.eval_envs, config.seed + 1000, config.env_threads,
                                   walker);
-    // evaluate_all steps the environments it leaves idle too; a walker must be reset first.
-    eval_envs.reset();
     const std::vector<std::size_t> probe = options.probe_archs > 0
                                                ? spread(space.size(), options.probe_archs)
                                                : std::vector<std::size_t>{};
     const bool append_curve = !options.resume.empty() && fs::exists(out / "curve.csv");
-    std::ofstream curve(out / "curve.csv", append_curve ? std::ios::app : std::ios::trunc);
-    if (!append_curve)
+    std::ofstream curve;
+    if (root) curve.open(out / "curve.csv", append_curve ? std::ios::app : std::ios::trunc);
+    if (root && !append_curve)
       curve << "env_steps,max_return,max_params,p90_return,p90_params,p80_return,p80_params\n";
     auto probe_eval = [&](long env_steps) {
       eval::EvalOptions probe_options;
       probe_options.episodes = 1;
       probe_options.seed = config.seed + 77;
       const auto table = eval::evaluate_all(
-          [&](std::size_t i) { return trainer.ghn().estimate(space.at(probe[i])); }, probe.size(),
-          eval_envs, trainer.obs_norm(), probe_options);
+          comm, [&](std::size_t i) { return trainer.ghn().estimate(space.at(probe[i])); },
+          probe.size(), eval_envs, trainer.obs_norm(), probe_options);
+      if (!root) return;
       const auto picks = eval::select_thresholds(table, {90, 80});
       curve << env_steps << ',' << picks.max.mean_return << ',' << picks.max.params << ','
             << picks.at(90).mean_return << ',' << picks.at(90).params << ','
@@ -201,24 +214,28 @@ int main(int argc, char** argv) {
     });
     const double train_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-    nasrl_examples::plot_training_curve(
-        config.csv_log, out / "learning_curve.png", out / "curve.gp",
-        "HyperPPO (" + rl::to_string(config.std_mode) + ") on the walker, sampled architectures");
+    if (root)
+      nasrl_examples::plot_training_curve(
+          config.csv_log, out / "learning_curve.png", out / "curve.gp",
+          "HyperPPO (" + rl::to_string(config.std_mode) + ") on the walker, sampled architectures");
 
     const std::vector<std::size_t> evaluated = spread(space.size(), options.eval_archs);
-    std::cerr << "evaluating " << evaluated.size() << " architectures, " << options.eval_episodes
-              << " episodes each...\n";
+    if (root)
+      std::cerr << "evaluating " << evaluated.size() << " architectures, " << options.eval_episodes
+                << " episodes each...\n";
     eval::EvalOptions eval_options;
     eval_options.episodes = options.eval_episodes;
     eval_options.seed = config.seed + 2000;
-    eval_options.progress = [](std::size_t done, std::size_t count) {
-      std::fprintf(stderr, "\r  %zu / %zu", done, count);
-    };
+    if (root)
+      eval_options.progress = [](std::size_t done, std::size_t count) {
+        std::fprintf(stderr, "\r  %zu / %zu", done, count);
+      };
     const auto eval_start = std::chrono::steady_clock::now();
     const eval::ResultTable table = eval::evaluate_all(
-        [&](std::size_t i) { return trainer.ghn().estimate(space.at(evaluated[i])); },
+        comm, [&](std::size_t i) { return trainer.ghn().estimate(space.at(evaluated[i])); },
         evaluated.size(), eval_envs, trainer.obs_norm(), eval_options,
         nasrl_examples::walker_metrics);
+    if (!root) return 0;  // rank 0 alone writes the results
     std::fprintf(stderr, "\n");
     const double eval_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - eval_start).count();
@@ -257,6 +274,7 @@ int main(int argc, char** argv) {
     plot_results(out, !probe.empty());
     std::printf("results in %s\n", out.c_str());
   } catch (const std::exception& error) {
+    if (comm.size() > 1) comm.abort(error.what());
     std::cerr << "hyperppo_walker: " << error.what() << "\n";
     return 1;
   }

@@ -3,6 +3,8 @@
 //   ppo_quadrotor --policy-hidden 64 64 --steps 20000000 --scenario static_goal --out runs/ppo
 // Outputs in --out: config.json, train.csv, learning_curve.png, results.json (deterministic
 // evaluation: mean return, distance to the goal over the last 5 s, crash rate), checkpoint.ckpt.
+// Data-parallel under MPI, unchanged: `mpirun -np K ppo_quadrotor --env-threads 1 ...`
+// (rank-specific environments, --steps counts all ranks, rank 0 writes the outputs).
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -19,6 +21,7 @@
 #include "nasrl/rl/config_json.hpp"
 #include "nasrl/rl/ppo.hpp"
 
+#include "../common/communicator.hpp"
 #include "../common/ppo_cli.hpp"
 
 namespace fs = std::filesystem;
@@ -26,6 +29,9 @@ using namespace nasrl;
 using Quad = env::bullet::Quadrotor;
 
 int main(int argc, char** argv) {
+  nasrl_examples::JobCommunicator job(argc, argv);
+  core::Communicator& comm = job.get();
+  const bool root = comm.is_root();
   rl::PpoConfig config;
   long steps = 10'000'000;
   std::string scenario = "static_goal", out_dir = "out/ppo_quadrotor", resume, config_json;
@@ -51,6 +57,7 @@ int main(int argc, char** argv) {
   try {
     if (!config_json.empty()) config = rl::load_config(config_json, config);
   } catch (const std::exception& error) {
+    if (comm.size() > 1) comm.abort(error.what());
     std::cerr << "ppo_quadrotor: " << error.what() << "\n";
     return 1;
   }
@@ -59,12 +66,12 @@ int main(int argc, char** argv) {
 
   try {
     const fs::path out = out_dir;
-    fs::create_directories(out);
+    if (root) fs::create_directories(out);
     // The log and checkpoint go to --out unless given on the command line (a --config JSON of an
     // earlier run names that run's files).
     if (app.count("--csv-log") == 0) config.csv_log = (out / "train.csv").string();
     if (app.count("--checkpoint") == 0) config.checkpoint = (out / "checkpoint.ckpt").string();
-    rl::save_config(config, out / "config.json");
+    if (root) rl::save_config(config, out / "config.json");
     env::bullet::QuadrotorConfig quad;
     if (scenario != "mix") {
       bool found = false;
@@ -77,10 +84,13 @@ int main(int argc, char** argv) {
     }
     env::bullet::QuadrotorConfig train_quad = quad;
     train_quad.episode_seconds = train_episode_seconds;
-    env::VecEnv<Quad> envs(config.num_envs, config.seed, config.env_threads, train_quad);
+    env::VecEnv<Quad> envs(config.num_envs, core::rank_seed(config.seed, comm.rank()),
+                           config.env_threads, train_quad);
     rl::Ppo<Quad> ppo(config, envs, core::Rng{config.seed});
+    if (comm.size() > 1) ppo.distribute(comm);
     if (!resume.empty()) ppo.load_checkpoint(resume);
     ppo.train(steps);
+    if (!root) return 0;  // rank 0 alone evaluates and writes the results
 
     env::VecEnv<Quad> eval_envs(eval_episodes, config.seed + 1000, config.env_threads, quad);
     eval::EvalOptions options;
@@ -112,6 +122,7 @@ int main(int argc, char** argv) {
     if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) [[maybe_unused]]
       const int rc = std::system(("gnuplot '" + script + "'").c_str());
   } catch (const std::exception& error) {
+    if (comm.size() > 1) comm.abort(error.what());
     std::cerr << "ppo_quadrotor: " << error.what() << "\n";
     return 1;
   }

@@ -5,6 +5,8 @@
 // Every PpoConfig field is a flag (--help); --config loads a PpoConfig JSON that flags override.
 // Outputs in --out: config.json, walker.json, train.csv, learning_curve.png, results.json
 // (deterministic evaluation: mean return, fall rate, distance walked), checkpoint.ckpt.
+// Data-parallel under MPI, unchanged: `mpirun -np K ppo_walker --env-threads 1 ...` (rank-specific
+// environments, --steps counts all ranks, rank 0 writes the outputs).
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -19,6 +21,7 @@
 #include "nasrl/rl/config_json.hpp"
 #include "nasrl/rl/ppo.hpp"
 
+#include "../common/communicator.hpp"
 #include "../common/ppo_cli.hpp"
 #include "../common/walker_common.hpp"
 
@@ -27,6 +30,9 @@ using namespace nasrl;
 using env::bullet::Walker;
 
 int main(int argc, char** argv) {
+  nasrl_examples::JobCommunicator job(argc, argv);
+  core::Communicator& comm = job.get();
+  const bool root = comm.is_root();
   rl::PpoConfig config;
   env::bullet::WalkerConfig walker;
   long steps = 5'000'000;
@@ -38,6 +44,7 @@ int main(int argc, char** argv) {
   try {
     if (!config_json.empty()) config = rl::load_config(config_json, config);
   } catch (const std::exception& error) {
+    if (comm.size() > 1) comm.abort(error.what());
     std::cerr << "ppo_walker: " << error.what() << "\n";
     return 1;
   }
@@ -54,30 +61,35 @@ int main(int argc, char** argv) {
 
   try {
     const fs::path out = out_dir;
-    fs::create_directories(out);
+    if (root) fs::create_directories(out);
     // The log and checkpoint go to --out unless given on the command line (a --config JSON of an
     // earlier run names that run's files).
     if (app.count("--csv-log") == 0) config.csv_log = (out / "train.csv").string();
     if (app.count("--checkpoint") == 0) config.checkpoint = (out / "checkpoint.ckpt").string();
-    rl::save_config(config, out / "config.json");
-    nasrl_examples::write_text(out / "walker.json",
-                               nlohmann::json{{"terrain_roughness", walker.terrain_roughness},
-                                              {"physics_substeps", walker.physics_substeps},
-                                              {"max_episode_steps", walker.max_episode_steps}}
-                                       .dump(2) +
-                                   "\n");
+    if (root) rl::save_config(config, out / "config.json");
+    if (root)
+      nasrl_examples::write_text(out / "walker.json",
+                                 nlohmann::json{{"terrain_roughness", walker.terrain_roughness},
+                                                {"physics_substeps", walker.physics_substeps},
+                                                {"max_episode_steps", walker.max_episode_steps}}
+                                         .dump(2) +
+                                     "\n");
 
-    env::VecEnv<Walker> envs(config.num_envs, config.seed, config.env_threads, walker);
+    env::VecEnv<Walker> envs(config.num_envs, core::rank_seed(config.seed, comm.rank()),
+                             config.env_threads, walker);
     rl::Ppo<Walker> ppo(config, envs, core::Rng{config.seed});
+    if (comm.size() > 1) ppo.distribute(comm);
     if (!resume.empty()) {
       ppo.load_checkpoint(resume);
-      std::cerr << "ppo_walker: resumed at iteration " << ppo.iteration() << ", " << ppo.env_steps()
-                << " env steps\n";
+      if (root)
+        std::cerr << "ppo_walker: resumed at iteration " << ppo.iteration() << ", "
+                  << ppo.env_steps() << " env steps\n";
     }
     const auto start = std::chrono::steady_clock::now();
     ppo.train(steps);
     const double train_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!root) return 0;  // rank 0 alone evaluates and writes the results
 
     env::VecEnv<Walker> eval_envs(eval_episodes, config.seed + 1000, config.env_threads, walker);
     eval::EvalOptions options;
@@ -99,6 +111,7 @@ int main(int argc, char** argv) {
     nasrl_examples::plot_training_curve(config.csv_log, out / "learning_curve.png",
                                         out / "curve.gp", "PPO " + row.arch + " on the walker");
   } catch (const std::exception& error) {
+    if (comm.size() > 1) comm.abort(error.what());
     std::cerr << "ppo_walker: " << error.what() << "\n";
     return 1;
   }
