@@ -3,6 +3,7 @@
 #include <nasrl/env/pendulum.hpp>
 #include <nasrl/env/vec_env.hpp>
 #include <nasrl/eval/evaluate.hpp>
+#include <nasrl/nn/dense.hpp>
 #include <nasrl/nn/dynamic_mlp.hpp>
 #include <nasrl/rl/running_norm.hpp>
 #include <vector>
@@ -207,4 +208,22 @@ TEST_CASE("tail_mean averages a field over the last steps of an episode", "[eval
   CHECK_THROWS_WITH(eval::tail_mean(std::vector<Info>{}, 2, &Info::distance),
                     Catch::Contains("no infos"));
   CHECK_THROWS_WITH(eval::tail_mean(infos, 0, &Info::distance), Catch::Contains("steps 0"));
+}
+
+TEST_CASE("evaluate_policy takes any layer as the policy, named 'policy' without hidden widths",
+          "[eval]") {
+  nn::Dense<float, 3, 1> linear;  // no hidden_widths(): a policy that is not an MLP
+  linear.weight.value.setZero();
+  linear.bias.value.setZero();
+  const rl::RunningNorm<3> norm;
+  env::VecEnv<Pendulum> envs(2, 1, 1);
+  eval::EvalOptions options;
+  options.episodes = 2;
+  options.seed = 9;
+  const auto row = eval::evaluate_policy(linear, envs, norm, options);
+  CHECK(row.arch == "policy");
+  CHECK(row.params == 4);
+  // The zero-torque MLP of the first test gives the same returns from the same start states.
+  const auto mlp_row = eval::evaluate_policy(zero_policy(), envs, norm, options);
+  CHECK(row.mean_return == mlp_row.mean_return);
 }

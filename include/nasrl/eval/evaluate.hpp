@@ -81,14 +81,22 @@ double tail_mean(const std::vector<Info>& infos, std::size_t steps, Value&& valu
 
 namespace detail {
 
+// An MLP's hidden widths ("64-64", "linear"); other policies (sparse stacks, DARTS cells) are
+// named by their description() if they have one, else "policy".
 template <class Policy>
 std::string arch_text(const Policy& policy) {
-  std::string text;
-  for (Index width : policy.hidden_widths()) {
-    if (!text.empty()) text += '-';
-    text += std::to_string(width);
+  if constexpr (requires { policy.hidden_widths(); }) {
+    std::string text;
+    for (Index width : policy.hidden_widths()) {
+      if (!text.empty()) text += '-';
+      text += std::to_string(width);
+    }
+    return text.empty() ? "linear" : text;
+  } else if constexpr (requires { std::string(policy.description()); }) {
+    return std::string(policy.description());
+  } else {
+    return "policy";
   }
-  return text.empty() ? "linear" : text;
 }
 
 // Runs task(block) for block in [0, threads): block 0 on the calling thread, the others on
@@ -158,9 +166,9 @@ class ForwardPool {
 }  // namespace detail
 
 // policy_of_index(i), i in [0, count), returns the policy (by value or reference; it is copied
-// once): anything with forward(batch) -> action means, input_size(), output_size(),
-// hidden_widths() and visit_params, as nn::DynamicMlp. Observations are normalised with
-// obs_norm before the forward pass.
+// once): anything with forward(batch) -> action means, input_size(), output_size() and
+// visit_params, as nn::DynamicMlp (rows are named by hidden_widths() when the policy has it).
+// Observations are normalised with obs_norm before the forward pass.
 //
 // metrics_of, if given, is called once per finished episode with the infos of each of its steps,
 // std::vector<E::Info> in step order, and returns named numbers (say mean distance to the goal
