@@ -351,12 +351,15 @@ std::string fixed(double value, int digits) {
 void summarise(const fs::path& out) {
   std::ostringstream csv, md;
   csv << "arch,seeds,weights,weight_fraction_of_dense,params,env_steps,mean_return,"
-         "std_return_across_seeds,mean_episode_std,falls_per_100,ldlj,sparsity_h1,sparsity_h2,"
-         "sparsity_h3\n";
+         "std_return_across_seeds,mean_episode_std,training_return,training_return_std,falls_per_"
+         "100,"
+         "ldlj,sparsity_h1,sparsity_h2,sparsity_h3\n";
   md << "| architecture | seeds | weights (% of dense) | params | return (100 episodes), mean ± "
         "std "
-        "over seeds | falls / 100 | LDLJ | sparsity h1 | sparsity h2 |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+        "over seeds | training return (last 100 episodes) | falls / 100 | LDLJ | sparsity h1 | "
+        "sparsity h2 "
+        "|\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::string curve_plot, sparsity_plot[2];
   std::map<std::string, double> mean_return_of;
   std::map<std::string, double> weight_fraction_of;
@@ -379,9 +382,11 @@ void summarise(const fs::path& out) {
       sparsities.push_back(read_columns(entry.path() / "sparsity.csv", "env_steps", names));
     }
     if (runs.empty()) continue;
-    std::vector<double> mean_returns, episode_stds, falls, ldljs, final_sparsity[3];
+    std::vector<double> mean_returns, training_returns, episode_stds, falls, ldljs,
+        final_sparsity[3];
     for (const auto& run : runs) {
       mean_returns.push_back(run["mean_return"].get<double>());
+      training_returns.push_back(run["final_training_return"].get<double>());
       episode_stds.push_back(run["std_return"].get<double>());
       falls.push_back(run["falls"].get<double>() * 100.0 / run["eval_episodes"].get<double>());
       if (run["ldlj"].is_number()) ldljs.push_back(run["ldlj"].get<double>());
@@ -398,6 +403,8 @@ void summarise(const fs::path& out) {
         << first["env_steps"].get<long>() << ',' << eval::detail::csv_number(mean_of(mean_returns))
         << ',' << eval::detail::csv_number(std_of(mean_returns)) << ','
         << eval::detail::csv_number(mean_of(episode_stds)) << ','
+        << eval::detail::csv_number(mean_of(training_returns)) << ','
+        << eval::detail::csv_number(std_of(training_returns)) << ','
         << eval::detail::csv_number(mean_of(falls)) << ','
         << eval::detail::csv_number(mean_of(ldljs));
     for (const auto& s : final_sparsity)
@@ -406,7 +413,8 @@ void summarise(const fs::path& out) {
     md << "| " << arch << " (" << first["hidden"].get<std::string>() << ") | " << runs.size()
        << " | " << first["weights"].get<long>() << " (" << fixed(100 * fraction, 1) << " %) | "
        << first["params"].get<long>() << " | " << fixed(mean_of(mean_returns), 1) << " ± "
-       << fixed(std_of(mean_returns), 1) << " | " << fixed(mean_of(falls), 1) << " | "
+       << fixed(std_of(mean_returns), 1) << " | " << fixed(mean_of(training_returns), 1) << " ± "
+       << fixed(std_of(training_returns), 1) << " | " << fixed(mean_of(falls), 1) << " | "
        << fixed(mean_of(ldljs), 2) << " | " << fixed(mean_of(final_sparsity[0]), 3) << " | "
        << fixed(mean_of(final_sparsity[1]), 3) << " |\n";
 
