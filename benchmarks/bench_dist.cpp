@@ -1,7 +1,7 @@
 // Data-parallel HyperPPO on the quadrotor over MPI: env steps/s with 1 and 2 ranks (one training
-// thread per rank, 128 environments per rank: weak scaling, as when a cluster adds nodes), and
-// the share of the wall time spent in collectives (gradient all-reduce, normaliser merges).
-// Run under mpirun with 2 ranks; only rank 0 reports:
+// thread per rank, 128 or 512 environments per rank: weak scaling, as when a cluster adds nodes),
+// and the share of the wall time spent in collectives (gradient all-reduce, normaliser merges). Run
+// under mpirun with 2 ranks; only rank 0 reports:
 //   mpirun -np 2 --oversubscribe build/benchmarks/bench_dist
 // BM_AllreduceFloats times the transport alone for the gradient buffer's size.
 // In the 1-rank case the second process waits in a barrier (Open MPI polls, so it keeps a core
@@ -26,9 +26,9 @@ namespace {
 dist::MpiCommunicator* world = nullptr;
 using Quad = env::bullet::Quadrotor;
 
-rl::PpoConfig quadrotor_config() {
+rl::PpoConfig quadrotor_config(int envs_per_rank) {
   rl::PpoConfig config;
-  config.num_envs = 128;
+  config.num_envs = envs_per_rank;
   config.rollout_steps = 64;
   config.env_threads = 1;
   config.meta_batch = 16;
@@ -38,10 +38,11 @@ rl::PpoConfig quadrotor_config() {
 
 void BM_HyperPpoQuadrotorRanks(benchmark::State& state) {
   const int ranks = static_cast<int>(state.range(0));
+  const int envs_per_rank = static_cast<int>(state.range(1));
   const bool active = world->rank() < ranks;
   dist::MpiCommunicator part = world->split(active ? 0 : 1);
   static const auto space = arch::SearchSpace::mlp();
-  const rl::PpoConfig config = quadrotor_config();
+  const rl::PpoConfig config = quadrotor_config(envs_per_rank);
   const long iterations = 6;
   double communication = 0, seconds = 0;
   std::size_t values_per_allreduce = 0;
@@ -71,10 +72,14 @@ void BM_HyperPpoQuadrotorRanks(benchmark::State& state) {
       static_cast<double>(values_per_allreduce * sizeof(float)) / (1024.0 * 1024.0);
   state.counters["allreduces/iter"] = config.epochs * config.minibatches;
 }
+// 128 environments per rank is the reference layout; 512 shows the effect of more samples per
+// all-reduce (the gradient's size does not depend on the batch).
 BENCHMARK(BM_HyperPpoQuadrotorRanks)
-    ->ArgName("ranks")
-    ->Arg(1)
-    ->Arg(2)
+    ->ArgNames({"ranks", "envs_per_rank"})
+    ->Args({1, 128})
+    ->Args({2, 128})
+    ->Args({1, 512})
+    ->Args({2, 512})
     ->UseManualTime()
     ->Unit(benchmark::kSecond)
     ->Iterations(1);

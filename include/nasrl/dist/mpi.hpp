@@ -20,8 +20,13 @@
 #endif
 #include <mpi.h>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <cstdio>
 #include <exception>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -132,9 +137,19 @@ class MpiCommunicator final : public core::Communicator {
 };
 
 // Initialises MPI for the process (works with or without mpirun) and finalises it on exit.
+//
+// It also keeps freed memory in the process (glibc: no mmap for large blocks, no trimming).
+// MPI_Allreduce allocates a scratch buffer of the message's size on every call; for HyperPPO's
+// 32 MiB gradient glibc would map fresh pages each time, and on VMs where a first touch costs
+// ~11 us per 4 KiB page that made one all-reduce 7x slower (72.7 ms instead of 10.4 ms, 2 ranks,
+// bench_dist). The price: the process's resident memory does not shrink after large frees.
 class MpiSession {
  public:
   MpiSession(int& argc, char**& argv) {
+#if defined(__GLIBC__)
+    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+#endif
     int initialised = 0;
     MPI_Initialized(&initialised);
     core::require(!initialised, "MpiSession: MPI is already initialised (one session per process)");
@@ -148,7 +163,9 @@ class MpiSession {
     world_.reset();
     MPI_Finalize();
   }
-  MpiCommunicator& world() { return *world_; }
+  MpiCommunicator& world() {
+    return *world_;
+  }
 
  private:
   std::optional<MpiCommunicator> world_;
