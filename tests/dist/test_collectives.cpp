@@ -104,6 +104,30 @@ TEST_CASE("RunningNorm merged across ranks equals one update with the concatenat
   CHECK((merged.variance() - reference.variance()).cwiseAbs().maxCoeff() < 1e-10);
 }
 
+TEST_CASE("assign_merged gives every rank the base plus all ranks' statistics", "[dist]") {
+  auto& comm = world();
+  core::Rng rng(12);
+  Matrix<double, 3, Dynamic> first(3, 10);
+  for (Index k = 0; k < first.size(); ++k) first.data()[k] = rng.normal(-1.0, 2.0);
+  std::vector<Matrix<double, 3, Dynamic>> per_rank;
+  for (int r = 0; r < comm.size(); ++r) {
+    Matrix<double, 3, Dynamic> batch(3, 4 + r);
+    for (Index k = 0; k < batch.size(); ++k) batch.data()[k] = rng.normal(1.0, 0.5);
+    per_rank.push_back(batch);
+  }
+  rl::RunningNorm<3> base;
+  base.update(first);
+  rl::RunningNorm<3> local;
+  local.update(per_rank[static_cast<std::size_t>(comm.rank())]);
+  rl::RunningNorm<3> merged;
+  merged.assign_merged(base, local, comm);
+  rl::RunningNorm<3> reference = base;
+  for (const auto& batch : per_rank) reference.update(batch);
+  CHECK(merged.count() == reference.count());
+  CHECK((merged.mean() - reference.mean()).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((merged.variance() - reference.variance()).cwiseAbs().maxCoeff() < 1e-10);
+}
+
 TEST_CASE("allgather of texts returns every rank's text in rank order", "[dist]") {
   auto& comm = world();
   const auto parts = comm.allgather(std::string(static_cast<std::size_t>(comm.rank()), 'x') +

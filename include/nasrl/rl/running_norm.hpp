@@ -77,6 +77,37 @@ class RunningNorm {
     }
   }
 
+  // Becomes `base` merged with every rank's `local` statistics (a collective; rank order, so every
+  // rank ends identical). Data-parallel training merges once per iteration this way: `base` is the
+  // shared state at the iteration's start, `local` what each rank saw since.
+  void assign_merged(const RunningNorm& base, const RunningNorm& local, core::Communicator& comm) {
+    core::require(base.size() == size() && local.size() == size(),
+                  "RunningNorm::assign_merged: statistics of sizes ", base.size(), " and ",
+                  local.size(), ", expected ", size());
+    const Index stride = 1 + 2 * size();
+    mine_.resize(static_cast<std::size_t>(stride));
+    all_.resize(static_cast<std::size_t>(stride * comm.size()));
+    mine_[0] = local.count_;
+    std::copy(local.mean_.data(), local.mean_.data() + size(), mine_.begin() + 1);
+    std::copy(local.m2_.data(), local.m2_.data() + size(), mine_.begin() + 1 + size());
+    comm.allgather(mine_, all_);
+    mean_ = base.mean_;
+    m2_ = base.m2_;
+    count_ = base.count_;
+    for (int r = 0; r < comm.size(); ++r) {
+      const double* part = all_.data() + r * stride;
+      merge(Eigen::Map<const Vector<double, Dim>>(part + 1, size()),
+            Eigen::Map<const Vector<double, Dim>>(part + 1 + size(), size()), part[0]);
+    }
+  }
+
+  // Forgets all statistics.
+  void clear() {
+    mean_.setZero();
+    m2_.setZero();
+    count_ = 0.0;
+  }
+
   // Combines statistics gathered elsewhere (another batch, another rank).
   void merge(const Vector<double, Dim>& other_mean, const Vector<double, Dim>& other_m2,
              double other_count) {
@@ -142,19 +173,17 @@ class ReturnNorm {
   }
 
   // Updates the statistics with this step's rewards and returns the scaled rewards; envs whose
-  // episode ended restart their discounted return. With `comm`, the statistics are those of all
-  // ranks' environments (a collective).
+  // episode ended restart their discounted return. `also_into`, if given, receives the same
+  // discounted returns (data-parallel training keeps what a rank saw since the last merge).
   template <class EndedFn>
   void scale(Eigen::Ref<Eigen::VectorXd> rewards, EndedFn&& ended, bool update_statistics,
-             core::Communicator* comm = nullptr) {
+             RunningNorm<1>* also_into = nullptr) {
     core::require(rewards.size() == discounted_.size(), "ReturnNorm::scale: ", rewards.size(),
                   " rewards, expected ", discounted_.size());
     discounted_ = discounted_ * gamma_ + rewards;
     if (update_statistics) {
-      if (comm != nullptr)
-        statistics_.update(discounted_.transpose(), *comm);
-      else
-        statistics_.update(discounted_.transpose());
+      statistics_.update(discounted_.transpose());
+      if (also_into != nullptr) also_into->update(discounted_.transpose());
     }
     const double scale = 1.0 / std::sqrt(statistics_.variance()[0] + 1e-8);
     for (Index i = 0; i < rewards.size(); ++i) {

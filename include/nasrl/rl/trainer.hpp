@@ -9,8 +9,8 @@
 //
 // Data-parallel training (design.md §12): after distribute(comm) every rank runs the same loop on
 // its own environments and architectures; gradients are averaged before every Adam step and the
-// normalisers merged, so all ranks hold identical parameters; rank 0 alone writes the progress
-// line, the CSV log and checkpoints. Environment steps are counted over all ranks.
+// normalisers merged once per rollout, so all ranks hold identical parameters; rank 0 alone writes
+// the progress line, the CSV log and checkpoints. Environment steps are counted over all ranks.
 
 #include <algorithm>
 #include <array>
@@ -356,12 +356,19 @@ class Trainer {
       for (std::size_t k = 0; k < all.size(); ++k) ids[k] = static_cast<std::size_t>(all[k]);
     }
     log_std_.select(ids);
+    // Distributed: each rank normalises its rollout with its own running statistics, and the
+    // ranks merge what they saw once, at the end of the rollout (one collective per normaliser
+    // instead of one per step, each of which made the ranks wait for the slowest env step).
+    if (distributed()) {
+      obs_norm_at_sync_ = obs_norm_;
+      return_stats_at_sync_ = return_norm_.statistics();
+      obs_since_sync_.clear();
+      returns_since_sync_.clear();
+    }
     for (int t = 0; t < steps_; ++t) {
       if (config_.normalize_observations) {
-        if (distributed())
-          communicate([&](core::Communicator& comm) { obs_norm_.update(current_obs_, comm); });
-        else
-          obs_norm_.update(current_obs_);
+        obs_norm_.update(current_obs_);
+        if (distributed()) obs_since_sync_.update(current_obs_);
       }
       make_inputs(current_obs_, step_inputs_);
       const Index offset = static_cast<Index>(t) * envs_count_;
@@ -388,6 +395,11 @@ class Trainer {
     const auto& last_values = critic_.forward(step_inputs_);
     for (Index i = 0; i < envs_count_; ++i)
       if (ends_(steps_ - 1, i) == 0) next_values_(steps_ - 1, i) = last_values(0, i);
+    if (distributed())
+      communicate([&](core::Communicator& comm) {
+        obs_norm_.assign_merged(obs_norm_at_sync_, obs_since_sync_, comm);
+        return_norm_.statistics().assign_merged(return_stats_at_sync_, returns_since_sync_, comm);
+      });
   }
 
   void record_step(int t) {
@@ -397,13 +409,8 @@ class Trainer {
     auto ended = [&](Index i) {
       return terminated[static_cast<std::size_t>(i)] || truncated[static_cast<std::size_t>(i)];
     };
-    if (config_.normalize_returns) {
-      if (distributed())
-        communicate(
-            [&](core::Communicator& comm) { return_norm_.scale(rewards, ended, true, &comm); });
-      else
-        return_norm_.scale(rewards, ended, true);
-    }
+    if (config_.normalize_returns)
+      return_norm_.scale(rewards, ended, true, distributed() ? &returns_since_sync_ : nullptr);
     rewards_.row(t) = rewards.transpose();
     bool any_truncated = false;
     for (Index i = 0; i < envs_count_; ++i) {
@@ -671,6 +678,9 @@ class Trainer {
   core::Communicator* comm_ = nullptr;  // set by distribute()
   core::GradientAverager<Scalar> averager_;
   double communication_seconds_ = 0;
+  // Normaliser statistics at the last merge, and this rank's samples since (distributed only).
+  RunningNorm<obs_dim> obs_norm_at_sync_, obs_since_sync_;
+  RunningNorm<1> return_stats_at_sync_, returns_since_sync_;
 };
 
 }  // namespace nasrl::rl
