@@ -20,8 +20,8 @@
 #endif
 #include <mpi.h>
 
-#if defined(__GLIBC__)
-#include <malloc.h>
+#if __has_include(<malloc.h>)
+#include <malloc.h>  // mallopt (glibc); see MpiSession
 #endif
 
 #include <cstdio>
@@ -146,7 +146,7 @@ class MpiCommunicator final : public core::Communicator {
 class MpiSession {
  public:
   MpiSession(int& argc, char**& argv) {
-#if defined(__GLIBC__)
+#if defined(M_MMAP_MAX) && defined(M_TRIM_THRESHOLD)
     mallopt(M_MMAP_MAX, 0);
     mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
 #endif
