@@ -175,7 +175,8 @@ class CheckpointReader {
     require(record.data.size() == static_cast<std::size_t>(out.size()) * sizeof(S), "checkpoint '",
             path_, "': record '", name, "' holds ", record.data.size(), " bytes, expected ",
             static_cast<std::size_t>(out.size()) * sizeof(S));
-    std::memcpy(out.data(), record.data.data(), record.data.size());
+    if (!record.data.empty())  // an empty matrix has no data pointer to copy to
+      std::memcpy(out.data(), record.data.data(), record.data.size());
   }
 
   [[nodiscard]] std::int64_t read_int(const std::string& name) const {
