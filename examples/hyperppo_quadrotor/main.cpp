@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "../common/communicator.hpp"
+#include "../common/search_results.hpp"
 #include "nasrl/arch/search_space.hpp"
 #include "nasrl/core/communicator.hpp"
 #include "nasrl/deploy/c_header.hpp"
@@ -154,15 +155,6 @@ void record_trajectory(const nn::DynamicMlp<float, nn::Relu>& estimated,
   }
 }
 
-nlohmann::json row_json(const eval::ArchitectureResult& row) {
-  nlohmann::json json{{"arch", row.arch},
-                      {"params", row.params},
-                      {"mean_return", row.mean_return},
-                      {"std_return", row.std_return}};
-  for (const auto& [name, value] : row.metrics) json[name] = value;
-  return json;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -272,14 +264,13 @@ int main(int argc, char** argv) {
     // Learning curve: a fixed probe set spread over the space (by parameter count), one episode
     // each, evaluated every probe_every iterations.
     env::VecEnv<Quad> eval_envs(options.eval_envs, config.seed + 1000, config.env_threads, quad);
-    std::vector<std::size_t> probe;
-    for (int k = 0; k < options.probe_archs; ++k)
-      probe.push_back(static_cast<std::size_t>(k) * (space.size() - 1) /
-                      static_cast<std::size_t>(std::max(options.probe_archs - 1, 1)));
+    const std::vector<std::size_t> probe =
+        options.probe_archs > 0 ? nasrl_examples::spread_indices(space.size(), options.probe_archs)
+                                : std::vector<std::size_t>{};
     std::ofstream curve;
     if (root) {
       curve.open(out / "curve.csv");
-      curve << "env_steps,max_return,max_params,p90_return,p90_params,p80_return,p80_params\n";
+      curve << nasrl_examples::probe_curve_header;
     }
     auto probe_eval = [&](long env_steps) {
       eval::EvalOptions eval_options;
@@ -288,11 +279,7 @@ int main(int argc, char** argv) {
       const auto table = eval::evaluate_all(
           comm, [&](std::size_t i) { return trainer.ghn().estimate(space.at(probe[i])); },
           probe.size(), eval_envs, trainer.obs_norm(), eval_options);
-      if (!root) return;
-      const auto picks = eval::select_thresholds(table, {90, 80});
-      curve << env_steps << ',' << picks.max.mean_return << ',' << picks.max.params << ','
-            << picks.at(90).mean_return << ',' << picks.at(90).params << ','
-            << picks.at(80).mean_return << ',' << picks.at(80).params << std::endl;
+      if (root) nasrl_examples::write_probe_row(curve, env_steps, table);
     };
     if (!probe.empty()) probe_eval(trainer.env_steps());
     trainer.train(options.steps, [&](const rl::IterationStats& stats) {
@@ -345,10 +332,10 @@ int main(int argc, char** argv) {
                            {"seed", config.seed},
                            {"std_mode", std_mode},
                            {"ranks", comm.size()},
-                           {"max", row_json(picks.max)}};
+                           {"max", nasrl_examples::row_json(picks.max)}};
     for (int p : percents) {
-      results["min_max"][std::to_string(p)] = row_json(picks.at(p));
-      results["raw_ratio"][std::to_string(p)] = row_json(raw_picks.at(p));
+      results["min_max"][std::to_string(p)] = nasrl_examples::row_json(picks.at(p));
+      results["raw_ratio"][std::to_string(p)] = nasrl_examples::row_json(raw_picks.at(p));
     }
 
     // The picks were made on a few episodes each; confirm them on fresh start states.
@@ -363,7 +350,7 @@ int main(int argc, char** argv) {
           eval::evaluate_policy(trainer.ghn().estimate(arch::Architecture::parse(row.arch)),
                                 eval_envs, trainer.obs_norm(), confirm_options, quad_metrics);
       print_row(name, confirmed);
-      results["confirmation"][name] = row_json(confirmed);
+      results["confirmation"][name] = nasrl_examples::row_json(confirmed);
     }
     results["confirmation"]["episodes"] = options.confirm_episodes;
 
@@ -395,7 +382,7 @@ int main(int argc, char** argv) {
                                        quad_metrics);
       row.arch = "ppo " + row.arch;
       print_row("ppo", row);
-      results["baseline"] = row_json(row);
+      results["baseline"] = nasrl_examples::row_json(row);
       results["baseline"]["train_seconds"] = baseline_seconds;
     }
     write_text(out / "results.json", results.dump(2) + "\n");

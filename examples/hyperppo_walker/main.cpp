@@ -34,6 +34,7 @@
 
 #include "../common/communicator.hpp"
 #include "../common/ppo_cli.hpp"
+#include "../common/search_results.hpp"
 #include "../common/walker_common.hpp"
 
 namespace fs = std::filesystem;
@@ -53,28 +54,6 @@ struct Options {
   int probe_archs = 8;
   int probe_every = 40;  // iterations
 };
-
-// `count` indices spread evenly over [0, size) (the space is ordered by parameter count).
-std::vector<std::size_t> spread(std::size_t size, int count) {
-  std::vector<std::size_t> indices;
-  if (count <= 0 || static_cast<std::size_t>(count) >= size) {
-    for (std::size_t i = 0; i < size; ++i) indices.push_back(i);
-    return indices;
-  }
-  for (int k = 0; k < count; ++k)
-    indices.push_back(static_cast<std::size_t>(k) * (size - 1) /
-                      static_cast<std::size_t>(std::max(count - 1, 1)));
-  return indices;
-}
-
-nlohmann::json row_json(const eval::ArchitectureResult& row) {
-  nlohmann::json json{{"arch", row.arch},
-                      {"params", row.params},
-                      {"mean_return", row.mean_return},
-                      {"std_return", row.std_return}};
-  for (const auto& [name, value] : row.metrics) json[name] = value;
-  return json;
-}
 
 void plot_results(const fs::path& out, bool have_probe_curve) {
   const std::string dir = out.string();
@@ -187,14 +166,13 @@ int main(int argc, char** argv) {
     // iterations. Appended on resume.
     env::VecEnv<Walker> eval_envs(options.eval_envs, config.seed + 1000, config.env_threads,
                                   walker);
-    const std::vector<std::size_t> probe = options.probe_archs > 0
-                                               ? spread(space.size(), options.probe_archs)
-                                               : std::vector<std::size_t>{};
+    const std::vector<std::size_t> probe =
+        options.probe_archs > 0 ? nasrl_examples::spread_indices(space.size(), options.probe_archs)
+                                : std::vector<std::size_t>{};
     const bool append_curve = !options.resume.empty() && fs::exists(out / "curve.csv");
     std::ofstream curve;
     if (root) curve.open(out / "curve.csv", append_curve ? std::ios::app : std::ios::trunc);
-    if (root && !append_curve)
-      curve << "env_steps,max_return,max_params,p90_return,p90_params,p80_return,p80_params\n";
+    if (root && !append_curve) curve << nasrl_examples::probe_curve_header;
     auto probe_eval = [&](long env_steps) {
       eval::EvalOptions probe_options;
       probe_options.episodes = 1;
@@ -202,11 +180,7 @@ int main(int argc, char** argv) {
       const auto table = eval::evaluate_all(
           comm, [&](std::size_t i) { return trainer.ghn().estimate(space.at(probe[i])); },
           probe.size(), eval_envs, trainer.obs_norm(), probe_options);
-      if (!root) return;
-      const auto picks = eval::select_thresholds(table, {90, 80});
-      curve << env_steps << ',' << picks.max.mean_return << ',' << picks.max.params << ','
-            << picks.at(90).mean_return << ',' << picks.at(90).params << ','
-            << picks.at(80).mean_return << ',' << picks.at(80).params << std::endl;
+      if (root) nasrl_examples::write_probe_row(curve, env_steps, table);
     };
     if (!probe.empty() && !append_curve) probe_eval(trainer.env_steps());
     trainer.train(options.steps, [&](const rl::IterationStats& stats) {
@@ -219,7 +193,8 @@ int main(int argc, char** argv) {
           config.csv_log, out / "learning_curve.png", out / "curve.gp",
           "HyperPPO (" + rl::to_string(config.std_mode) + ") on the walker, sampled architectures");
 
-    const std::vector<std::size_t> evaluated = spread(space.size(), options.eval_archs);
+    const std::vector<std::size_t> evaluated =
+        nasrl_examples::spread_indices(space.size(), options.eval_archs);
     if (root)
       std::cerr << "evaluating " << evaluated.size() << " architectures, " << options.eval_episodes
                 << " episodes each...\n";
@@ -265,10 +240,10 @@ int main(int argc, char** argv) {
                            {"seed", config.seed},
                            {"std_mode", rl::to_string(config.std_mode)},
                            {"sampler", rl::sampling_mode_name(config.sampler)},
-                           {"max", row_json(picks.max)}};
+                           {"max", nasrl_examples::row_json(picks.max)}};
     for (int p : percents) {
-      results["min_max"][std::to_string(p)] = row_json(picks.at(p));
-      results["raw_ratio"][std::to_string(p)] = row_json(raw_picks.at(p));
+      results["min_max"][std::to_string(p)] = nasrl_examples::row_json(picks.at(p));
+      results["raw_ratio"][std::to_string(p)] = nasrl_examples::row_json(raw_picks.at(p));
     }
     nasrl_examples::write_text(out / "results.json", results.dump(2) + "\n");
     plot_results(out, !probe.empty());

@@ -1,0 +1,52 @@
+#pragma once
+// What the HyperPPO examples share about a search space's results: an evenly spread subset of
+// architectures, a table row as JSON, and the probe-set learning curve (max / 90 % / 80 %).
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstddef>
+#include <ostream>
+#include <vector>
+
+#include "nasrl/eval/selection.hpp"
+#include "nasrl/eval/table.hpp"
+
+namespace nasrl_examples {
+
+// `count` indices spread evenly over [0, size) (a search space is ordered by parameter count);
+// all of them when count <= 0 or count >= size.
+inline std::vector<std::size_t> spread_indices(std::size_t size, int count) {
+  std::vector<std::size_t> indices;
+  if (count <= 0 || static_cast<std::size_t>(count) >= size) {
+    for (std::size_t i = 0; i < size; ++i) indices.push_back(i);
+    return indices;
+  }
+  for (int k = 0; k < count; ++k)
+    indices.push_back(static_cast<std::size_t>(k) * (size - 1) /
+                      static_cast<std::size_t>(std::max(count - 1, 1)));
+  return indices;
+}
+
+inline nlohmann::json row_json(const nasrl::eval::ArchitectureResult& row) {
+  nlohmann::json json{{"arch", row.arch},
+                      {"params", row.params},
+                      {"mean_return", row.mean_return},
+                      {"std_return", row.std_return}};
+  for (const auto& [name, value] : row.metrics) json[name] = value;
+  return json;
+}
+
+inline constexpr const char* probe_curve_header =
+    "env_steps,max_return,max_params,p90_return,p90_params,p80_return,p80_params\n";
+
+// One row of curve.csv: the probe set's max / 90 % / 80 % picks at `env_steps`.
+inline void write_probe_row(std::ostream& curve, long env_steps,
+                            const nasrl::eval::ResultTable& table) {
+  const auto picks = nasrl::eval::select_thresholds(table, {90, 80});
+  curve << env_steps << ',' << picks.max.mean_return << ',' << picks.max.params << ','
+        << picks.at(90).mean_return << ',' << picks.at(90).params << ',' << picks.at(80).mean_return
+        << ',' << picks.at(80).params << std::endl;
+}
+
+}  // namespace nasrl_examples
