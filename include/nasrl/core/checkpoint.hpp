@@ -175,7 +175,7 @@ class CheckpointReader {
     require(record.data.size() == static_cast<std::size_t>(out.size()) * sizeof(S), "checkpoint '",
             path_, "': record '", name, "' holds ", record.data.size(), " bytes, expected ",
             static_cast<std::size_t>(out.size()) * sizeof(S));
-    if (!record.data.empty())  // an empty matrix has no data pointer to copy to
+    if (out.size() != 0)  // an empty matrix has no data pointer to copy to
       std::memcpy(out.data(), record.data.data(), record.data.size());
   }
 
