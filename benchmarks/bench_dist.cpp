@@ -1,7 +1,9 @@
 // Data-parallel HyperPPO on the quadrotor over MPI: env steps/s with 1 and 2 ranks (one training
 // thread per rank, 128 or 512 environments per rank: weak scaling, as when a cluster adds nodes),
-// and the share of the wall time spent in collectives (gradient all-reduce, normaliser merges). Run
-// under mpirun with 2 ranks; only rank 0 reports:
+// and the share of the wall time spent in collectives (gradient exchange, normaliser merges). With
+// 2 ranks, factored = 1 is the trainer's default (the GHN decoder's gradients gathered in factored
+// form, the rest all-reduced) and factored = 0 the baseline that all-reduces every gradient (32 MiB
+// per update). Run under mpirun with 2 ranks; only rank 0 reports:
 //   mpirun -np 2 --oversubscribe build/benchmarks/bench_dist
 // BM_AllreduceFloats times the transport alone for the gradient buffer's size.
 // In the 1-rank case the second process waits in a barrier (Open MPI polls, so it keeps a core
@@ -39,13 +41,14 @@ rl::PpoConfig quadrotor_config(int envs_per_rank) {
 void BM_HyperPpoQuadrotorRanks(benchmark::State& state) {
   const int ranks = static_cast<int>(state.range(0));
   const int envs_per_rank = static_cast<int>(state.range(1));
+  const bool factored = state.range(2) != 0;
   const bool active = world->rank() < ranks;
   dist::MpiCommunicator part = world->split(active ? 0 : 1);
   static const auto space = arch::SearchSpace::mlp();
   const rl::PpoConfig config = quadrotor_config(envs_per_rank);
   const long iterations = 6;
   double communication = 0, seconds = 0;
-  std::size_t values_per_allreduce = 0;
+  std::size_t values_per_allreduce = 0, values_gathered = 0;
   for (auto _ : state) {
     if (active) {
       env::VecEnv<Quad> envs(
@@ -53,6 +56,7 @@ void BM_HyperPpoQuadrotorRanks(benchmark::State& state) {
           env::bullet::QuadrotorConfig::only(env::bullet::Scenario::static_goal));
       auto trainer = std::make_unique<rl::HyperPpo<Quad>>(config, space, envs, core::Rng{1});
       trainer->distribute(part);
+      if (!factored) trainer->actor().factor_gradients(false);
       trainer->train(trainer->env_steps() + 1);  // warm-up iteration: buffers, pages
       part.barrier();
       const auto start = std::chrono::steady_clock::now();
@@ -61,6 +65,7 @@ void BM_HyperPpoQuadrotorRanks(benchmark::State& state) {
           [&](const rl::IterationStats& s) { communication += s.communication_seconds; });
       seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       values_per_allreduce = trainer->values_per_allreduce();
+      values_gathered = trainer->values_gathered_per_update();
     }
     world->barrier();
     state.SetIterationTime(active ? seconds : 1.0);
@@ -70,16 +75,22 @@ void BM_HyperPpoQuadrotorRanks(benchmark::State& state) {
   state.counters["comm_fraction"] = communication / seconds;
   state.counters["allreduce_MB"] =
       static_cast<double>(values_per_allreduce * sizeof(float)) / (1024.0 * 1024.0);
-  state.counters["allreduces/iter"] = config.epochs * config.minibatches;
+  state.counters["gathered_MB"] =
+      static_cast<double>(values_gathered * sizeof(float)) / (1024.0 * 1024.0);
+  state.counters["updates/iter"] = config.epochs * config.minibatches;
 }
-// 128 environments per rank is the reference layout; 512 shows the effect of more samples per
-// all-reduce (the gradient's size does not depend on the batch).
+// 128 environments per rank is the reference layout; 512 and 1024 show the effect of more samples
+// per update (the exchanged volume does not depend on the batch).
 BENCHMARK(BM_HyperPpoQuadrotorRanks)
-    ->ArgNames({"ranks", "envs_per_rank"})
-    ->Args({1, 128})
-    ->Args({2, 128})
-    ->Args({1, 512})
-    ->Args({2, 512})
+    ->ArgNames({"ranks", "envs_per_rank", "factored"})
+    ->Args({1, 128, 0})
+    ->Args({2, 128, 0})
+    ->Args({2, 128, 1})
+    ->Args({1, 512, 0})
+    ->Args({2, 512, 0})
+    ->Args({2, 512, 1})
+    ->Args({1, 1024, 0})
+    ->Args({2, 1024, 1})
     ->UseManualTime()
     ->Unit(benchmark::kSecond)
     ->Iterations(1);

@@ -4,6 +4,7 @@
 #include "../support/mpi_world.hpp"
 #include "nasrl/core/communicator.hpp"
 #include "nasrl/core/rng.hpp"
+#include "nasrl/ghn/graph_hypernetwork.hpp"
 #include "nasrl/nn/mlp.hpp"
 #include "nasrl/rl/running_norm.hpp"
 
@@ -25,6 +26,16 @@ void accumulate_mse_gradient(Model& model, const Batch<double, 5>& x, const Batc
   const Batch<double, 3> residual = model.forward(x) - y;
   model.backward(residual / static_cast<double>(x.cols()));
 }
+
+// The GHN parameters that the all-reduce averages when the decoder's gradients are factored.
+template <class Ghn>
+struct UnfactoredParams {
+  Ghn& ghn;
+  template <class F>
+  void visit_params(F&& f) {
+    ghn.visit_unfactored_params(f);
+  }
+};
 
 }  // namespace
 
@@ -62,6 +73,69 @@ TEST_CASE("averaged gradients over ranks equal the gradient of the concatenated 
   CHECK(worst < 1e-6);
   if (comm.size() > 1)
     CHECK(averager.values_per_call() == static_cast<std::size_t>(core::num_params(local)));
+}
+
+TEST_CASE("factored GHN gradients gathered over ranks equal the mean gradient of all archs",
+          "[dist]") {
+  auto& comm = world();
+  constexpr ghn::GhnConfig tiny{.hidden = 3,
+                                .rounds = 1,
+                                .decoder_hidden = 5,
+                                .decoder_features = 4,
+                                .max_tile = 4,
+                                .bias_hidden = 3};
+  using Ghn = ghn::GraphHyperNetwork<double, tiny>;
+  core::Rng init_rng(31);
+  Ghn ghn(6, 3, init_rng);
+  // Two architectures per rank, different on every rank; the gradients of the policies' tensors
+  // come from one shared stream, so every rank can also compute the whole batch's gradient.
+  const std::vector<arch::Architecture> all_archs{{9, 2, 5}, {3}, {4, 4}, {7}, {2, 6, 2}, {5}};
+  const auto per_rank = std::size_t{2};
+  REQUIRE(static_cast<std::size_t>(comm.size()) * per_rank <= all_archs.size());
+  std::vector<Ghn::EstimateCache> caches(all_archs.size());
+  std::vector<Ghn::Policy> policies;
+  core::Rng grad_rng(32);
+  for (std::size_t a = 0; a < all_archs.size(); ++a) {
+    policies.push_back(ghn.make_policy(all_archs[a]));
+    ghn.estimate(all_archs[a], caches[a], policies[a]);
+    for (std::size_t l = 0; l < policies[a].num_layers(); ++l) {
+      for (Index k = 0; k < policies[a].weight(l).grad.size(); ++k)
+        policies[a].weight(l).grad.data()[k] = grad_rng.normal();
+      for (Index k = 0; k < policies[a].bias(l).grad.size(); ++k)
+        policies[a].bias(l).grad.data()[k] = grad_rng.normal();
+    }
+  }
+  const std::size_t used = static_cast<std::size_t>(comm.size()) * per_rank;
+
+  // Every rank's own architectures, factored; gathered and applied; the rest all-reduced.
+  core::zero_grad(ghn);
+  std::vector<double> records;
+  const std::size_t first = static_cast<std::size_t>(comm.rank()) * per_rank;
+  for (std::size_t a = first; a < first + per_rank; ++a)
+    ghn.backward(caches[a], policies[a], &records);
+  std::vector<double> gathered;
+  std::vector<int> counts;
+  comm.allgatherv(records, gathered, counts);
+  REQUIRE(counts.size() == static_cast<std::size_t>(comm.size()));
+  CHECK(counts[static_cast<std::size_t>(comm.rank())] == static_cast<int>(records.size()));
+  ghn.apply_factored_gradients(gathered, 1.0 / comm.size());
+  UnfactoredParams<Ghn> unfactored{ghn};
+  core::GradientAverager<double> averager;
+  averager.average(comm, unfactored);
+  std::vector<Eigen::MatrixXd> distributed;
+  ghn.visit_params([&](auto& param) { distributed.emplace_back(param.grad); });
+
+  core::zero_grad(ghn);
+  for (std::size_t a = 0; a < used; ++a) ghn.backward(caches[a], policies[a]);
+  double worst = 0.0;
+  std::size_t k = 0;
+  ghn.visit_params([&](auto& param) {
+    const Eigen::MatrixXd mean = param.grad / comm.size();
+    worst = std::max(worst, (distributed[k] - mean).cwiseAbs().maxCoeff() /
+                                std::max(1e-12, mean.cwiseAbs().maxCoeff()));
+    ++k;
+  });
+  CHECK(worst < 1e-12);
 }
 
 TEST_CASE("broadcast_params gives every rank the root's parameter values", "[dist]") {

@@ -212,6 +212,130 @@ TEST_CASE("sliced decoding equals full decoding then slicing", "[ghn]") {
   }
 }
 
+TEST_CASE("batched estimate and backward equal one architecture after the other bitwise", "[ghn]") {
+  Rng rng{9};
+  using Ghn = ghn::GraphHyperNetwork<float>;
+  Ghn ghn(18, 4, rng);
+  // Depths 1..4, two of one depth, widths within and beyond the 256 x 256 tile.
+  const std::vector<Architecture> archs{Architecture{64, 64}, Architecture{4},
+                                        Architecture{256, 8, 300, 16}, Architecture{32, 128},
+                                        Architecture{16, 256, 4}};
+  std::vector<Ghn::EstimateCache> caches(archs.size()), batch_caches(archs.size());
+  std::vector<Ghn::Policy> policies, batch_policies;
+  for (const auto& arch : archs) {
+    policies.push_back(ghn.make_policy(arch));
+    batch_policies.push_back(ghn.make_policy(arch));
+  }
+  for (std::size_t a = 0; a < archs.size(); ++a) ghn.estimate(archs[a], caches[a], policies[a]);
+  SECTION("serially") {
+    ghn.estimate_batch(archs, batch_caches, batch_policies);
+  }
+  SECTION("with tasks run in reverse order, as a thread pool may") {
+    ghn.estimate_batch(archs, batch_caches, batch_policies, [](std::size_t n, auto&& task) {
+      for (std::size_t i = n; i-- > 0;) task(i);
+    });
+  }
+  for (std::size_t a = 0; a < archs.size(); ++a) {
+    INFO(archs[a].to_string());
+    for (std::size_t l = 0; l < policies[a].num_layers(); ++l) {
+      CHECK(batch_policies[a].weight(l).value == policies[a].weight(l).value);
+      CHECK(batch_policies[a].bias(l).value == policies[a].bias(l).value);
+      Rng grad_rng{100 + a * 10 + l};
+      auto& weight_grad = policies[a].weight(l).grad;
+      auto& bias_grad = policies[a].bias(l).grad;
+      for (Index k = 0; k < weight_grad.size(); ++k)
+        weight_grad.data()[k] = static_cast<float>(grad_rng.normal());
+      for (Index k = 0; k < bias_grad.size(); ++k)
+        bias_grad.data()[k] = static_cast<float>(grad_rng.normal());
+    }
+  }
+  auto gradients = [&] {
+    std::vector<Matrix<float>> grads;
+    ghn.visit_params([&](auto& p) { grads.push_back(p.grad); });
+    return grads;
+  };
+  core::zero_grad(ghn);
+  for (std::size_t a = 0; a < archs.size(); ++a) ghn.backward(caches[a], policies[a]);
+  const auto one_by_one = gradients();
+  core::zero_grad(ghn);
+  ghn.backward_batch(batch_caches, policies);
+  const auto batched = gradients();
+  for (std::size_t i = 0; i < one_by_one.size(); ++i) {
+    INFO("param " << i);
+    CHECK(batched[i] == one_by_one[i]);
+  }
+  // Factored records of the batch are those of one by one, in the same order.
+  std::vector<float> records, batch_records;
+  for (std::size_t a = 0; a < archs.size(); ++a) ghn.backward(caches[a], policies[a], &records);
+  ghn.backward_batch(batch_caches, policies, &batch_records);
+  CHECK(batch_records == records);
+}
+
+TEST_CASE("factored decoder gradients, applied, equal the direct backward bitwise", "[ghn]") {
+  Rng rng{8};
+  using Ghn = ghn::GraphHyperNetwork<double, tiny>;
+  Ghn ghn(6, 3, rng);
+  // Tiling in both directions, and two architectures in a row as in a HyperPPO minibatch.
+  const std::vector<Architecture> archs{Architecture{9, 2, 5}, Architecture{3}};
+  std::vector<Ghn::EstimateCache> caches(archs.size());
+  std::vector<Ghn::Policy> policies;
+  for (std::size_t a = 0; a < archs.size(); ++a) {
+    policies.push_back(ghn.make_policy(archs[a]));
+    ghn.estimate(archs[a], caches[a], policies[a]);
+    for (std::size_t l = 0; l < policies[a].num_layers(); ++l) {
+      policies[a].weight(l).grad.setRandom();
+      policies[a].bias(l).grad.setRandom();
+    }
+  }
+  auto gradients = [&] {
+    std::vector<Matrix<double>> grads;
+    ghn.visit_params([&](auto& p) { grads.push_back(p.grad); });
+    return grads;
+  };
+  core::zero_grad(ghn);
+  for (std::size_t a = 0; a < archs.size(); ++a) ghn.backward(caches[a], policies[a]);
+  const auto direct = gradients();
+
+  core::zero_grad(ghn);
+  std::vector<double> records;
+  for (std::size_t a = 0; a < archs.size(); ++a) ghn.backward(caches[a], policies[a], &records);
+  // Per weight layer [rows, cols, 4 features, tile gradient]; tiles are 4 x 4: layers 9x6, 2x9,
+  // 5x2, 3x5 and 3x6, 3x3 keep 16 + 8 + 8 + 12 and 12 + 9 tile entries.
+  CHECK(records.size() == 6 * (2 + 4) + 16 + 8 + 8 + 12 + 12 + 9);
+  // Before the records are applied, the weight decoder's last Linear (the two parameters before
+  // the bias decoder's four) has no gradient, the others have theirs.
+  const auto before = gradients();
+  const std::size_t out_weight = before.size() - 6;
+  const std::size_t out_bias = before.size() - 5;
+  CHECK(before[out_weight].isZero());
+  CHECK(before[out_bias].isZero());
+  for (std::size_t i = 0; i < out_weight; ++i) CHECK(before[i] == direct[i]);
+  ghn.apply_factored_gradients(records);
+  const auto factored = gradients();
+  REQUIRE(factored.size() == direct.size());
+  for (std::size_t i = 0; i < direct.size(); ++i) {
+    INFO("param " << i);
+    CHECK(factored[i] == direct[i]);
+  }
+
+  SECTION("a scale multiplies the applied gradient") {
+    core::zero_grad(ghn);
+    ghn.apply_factored_gradients(records, 0.5);
+    const auto halved = gradients();
+    CHECK(halved[out_weight] == 0.5 * direct[out_weight]);
+    CHECK(halved[out_bias] == 0.5 * direct[out_bias]);
+  }
+  SECTION("truncated or malformed records are rejected with the position") {
+    std::vector<double> truncated(records.begin(), records.end() - 1);
+    CHECK_THROWS_WITH(ghn.apply_factored_gradients(truncated),
+                      Catch::Contains("needs") && Catch::Contains("left"));
+    std::vector<double> bad_shape = records;
+    bad_shape[0] = 2.5;
+    CHECK_THROWS_WITH(ghn.apply_factored_gradients(bad_shape),
+                      Catch::Contains("record at value 0 has shape 2.5x"));
+  }
+}
+
 TEST_CASE("estimated tensors follow the tile layout and the normalisation", "[ghn]") {
   Rng rng{4};
   ghn::GraphHyperNetwork<float> ghn(300, 4, rng);

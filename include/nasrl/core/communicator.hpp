@@ -33,6 +33,13 @@ class Communicator {
   virtual void allgather(std::span<const double> mine, std::span<double> all) = 0;
   // Variable-length blobs (not for hot loops): element r is rank r's text.
   virtual std::vector<std::string> allgather(const std::string& mine) = 0;
+  // Variable-length float buffers for hot loops: `all` receives every rank's `mine` in rank
+  // order and `counts[r]` rank r's length; both are resized, so reusing them allocates nothing
+  // once they have grown to their largest size.
+  virtual void allgatherv(std::span<const float> mine, std::vector<float>& all,
+                          std::vector<int>& counts) = 0;
+  virtual void allgatherv(std::span<const double> mine, std::vector<double>& all,
+                          std::vector<int>& counts) = 0;
   virtual void broadcast(std::span<std::byte> data, int root) = 0;
   virtual void barrier() = 0;
   // Ends every process of the job, printing `message` (a failing rank must not leave the others
@@ -61,6 +68,14 @@ class LocalCommunicator final : public Communicator {
     std::memcpy(all.data(), mine.data(), mine.size_bytes());
   }
   std::vector<std::string> allgather(const std::string& mine) override { return {mine}; }
+  void allgatherv(std::span<const float> mine, std::vector<float>& all,
+                  std::vector<int>& counts) override {
+    gather_own(mine, all, counts);
+  }
+  void allgatherv(std::span<const double> mine, std::vector<double>& all,
+                  std::vector<int>& counts) override {
+    gather_own(mine, all, counts);
+  }
   void broadcast(std::span<std::byte>, int root) override {
     require(root == 0, "LocalCommunicator::broadcast: root ", root, ", expected 0");
   }
@@ -68,6 +83,13 @@ class LocalCommunicator final : public Communicator {
 
  protected:
   void abort_job(const std::string& message) override { fail(message); }
+
+ private:
+  template <class S>
+  static void gather_own(std::span<const S> mine, std::vector<S>& all, std::vector<int>& counts) {
+    all.assign(mine.begin(), mine.end());
+    counts.assign(1, static_cast<int>(mine.size()));
+  }
 };
 
 // A seed for `rank` derived from a run's seed: rank 0 keeps it (a one-rank run equals the

@@ -24,6 +24,7 @@
 #include <malloc.h>  // mallopt (glibc); see MpiSession
 #endif
 
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <limits>
@@ -114,6 +115,14 @@ class MpiCommunicator final : public core::Communicator {
                                     static_cast<std::size_t>(lengths[r])));
     return parts;
   }
+  void allgatherv(std::span<const float> mine, std::vector<float>& all,
+                  std::vector<int>& counts) override {
+    gather_variable(mine, all, counts, MPI_FLOAT);
+  }
+  void allgatherv(std::span<const double> mine, std::vector<double>& all,
+                  std::vector<int>& counts) override {
+    gather_variable(mine, all, counts, MPI_DOUBLE);
+  }
   void broadcast(std::span<std::byte> data, int root) override {
     core::require(root >= 0 && root < size_, "MpiCommunicator::broadcast: root ", root,
                   ", expected 0..", size_ - 1);
@@ -130,10 +139,36 @@ class MpiCommunicator final : public core::Communicator {
   }
 
  private:
+  template <class S>
+  void gather_variable(std::span<const S> mine, std::vector<S>& all, std::vector<int>& counts,
+                       MPI_Datatype type) {
+    core::require(mine.size() <= static_cast<std::size_t>(std::numeric_limits<int>::max()),
+                  "MpiCommunicator::allgatherv: ", mine.size(), " values, expected at most ",
+                  std::numeric_limits<int>::max());
+    const int length = static_cast<int>(mine.size());
+    counts.resize(static_cast<std::size_t>(size_));
+    detail::check(MPI_Allgather(&length, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_),
+                  "MPI_Allgather (lengths)");
+    offsets_.resize(static_cast<std::size_t>(size_));
+    std::size_t total = 0;
+    for (std::size_t r = 0; r < counts.size(); ++r) {
+      offsets_[r] = static_cast<int>(std::min<std::size_t>(total, std::numeric_limits<int>::max()));
+      total += static_cast<std::size_t>(counts[r]);
+    }
+    core::require(total <= static_cast<std::size_t>(std::numeric_limits<int>::max()),
+                  "MpiCommunicator::allgatherv: ", total, " values in all, expected at most ",
+                  std::numeric_limits<int>::max());
+    all.resize(total);
+    detail::check(MPI_Allgatherv(mine.data(), length, type, all.data(), counts.data(),
+                                 offsets_.data(), type, comm_),
+                  "MPI_Allgatherv");
+  }
+
   MPI_Comm comm_;
   bool owned_;
   int rank_ = 0;
   int size_ = 1;
+  std::vector<int> offsets_;  // allgatherv's displacements, reused
 };
 
 // Initialises MPI for the process (works with or without mpirun) and finalises it on exit.

@@ -15,7 +15,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
+#include <vector>
 
+#include "nasrl/core/error.hpp"
 #include "nasrl/core/init.hpp"
 #include "nasrl/core/param.hpp"
 #include "nasrl/core/rng.hpp"
@@ -25,8 +28,8 @@ namespace nasrl::ghn {
 
 namespace detail {
 // target(i, j) += or = row(j % tile) for the rows i = r, r + tile, ... of target.
-template <class Scalar, class Target>
-void scatter_tile_row(const Vector<Scalar>& row, Index r, Index tile, Target& target) {
+template <class Row, class Target>
+void scatter_tile_row(const Row& row, Index r, Index tile, Target& target) {
   const Index in = target.cols();
   for (Index i = r; i < target.rows(); i += tile)
     for (Index j0 = 0; j0 < in; j0 += tile) {
@@ -35,8 +38,8 @@ void scatter_tile_row(const Vector<Scalar>& row, Index r, Index tile, Target& ta
     }
 }
 // row[0:C] = sum over the copies of tile row r in grad (the transpose of scatter_tile_row).
-template <class Scalar, class Grad>
-void gather_tile_row(const Grad& grad, Index r, Index tile, Index width, Vector<Scalar>& row) {
+template <class Grad, class Row>
+void gather_tile_row(const Grad& grad, Index r, Index tile, Index width, Row& row) {
   row.head(width).setZero();
   const Index in = grad.cols();
   for (Index i = r; i < grad.rows(); i += tile)
@@ -60,7 +63,7 @@ class WeightDecoder {
   struct Workspace {
     Matrix<Scalar, d1, Dynamic> hidden;  // after the first ReLU, one column per weight node
     Features features;                   // after the second ReLU
-    Vector<Scalar> row;                  // one decoded tile row
+    Vector<Scalar> row;                  // one tile row (decode_full)
     Vector<Scalar> full;                 // decode_full only
   };
   struct GradWorkspace {
@@ -69,6 +72,8 @@ class WeightDecoder {
     Nodes input_grad;
     Vector<Scalar> row;
     Vector<Scalar> full;
+    std::vector<Index> group_first;         // backward_block: first layer index of group m
+    std::vector<std::size_t> record_start;  // backward_block(..., factored): where each record is
   };
 
   explicit WeightDecoder(core::Rng& rng) {
@@ -95,25 +100,41 @@ class WeightDecoder {
     return ws.features;
   }
 
-  // target_of(l) (out x in) = the normalised tiled block decoded from feature column l, for the
-  // layers l < n. Tile row by tile row, so that the decoder rows one tile row needs are read from
-  // memory once for all layers (they stay in cache for the next layer).
-  template <class TargetOf>
-  void decode(Index n, Workspace& ws, TargetOf&& target_of) const {
-    Index max_rows = 0;
-    for (Index l = 0; l < n; ++l) max_rows = std::max(max_rows, within_tile(target_of(l).rows()));
-    for (Index r = 0; r < max_rows; ++r)
-      for (Index l = 0; l < n; ++l) {
-        auto& target = target_of(l);
-        if (r >= within_tile(target.rows())) continue;
-        const Index cols = within_tile(target.cols());
-        auto row = ws.row.head(cols);
-        row.noalias() =
-            out_weight.value.middleCols(r * tile, cols).transpose() * ws.features.col(l);
-        row += out_bias.value.col(0).segment(r * tile, cols);
-        row *= normaliser(target.cols());
-        detail::scatter_tile_row(ws.row, r, tile, target);
+  // Decodes the layers of `groups` architectures at once (one, or a HyperPPO meta-batch):
+  // target_of(m, l) (out x in) = the normalised tiled block decoded from column l of
+  // features_of(m), for l < features_of(m).cols(). Tile row by tile row, so that the decoder rows
+  // one tile row needs are read from memory once for all layers of all groups (they stay in
+  // cache). Only tile rows [row_begin, row_end): every output is written once, so disjoint row
+  // ranges may be decoded in parallel with the same result.
+  template <class FeaturesOf, class TargetOf>
+  void decode(std::size_t groups, FeaturesOf&& features_of, TargetOf&& target_of, Index row_begin,
+              Index row_end) const {
+    Matrix<Scalar, tile, 1> row;
+    for (Index r = row_begin; r < row_end; ++r)
+      for (std::size_t m = 0; m < groups; ++m) {
+        const auto& features = features_of(m);
+        for (Index l = 0; l < features.cols(); ++l) {
+          auto& target = target_of(m, l);
+          if (r >= within_tile(target.rows())) continue;
+          const Index cols = within_tile(target.cols());
+          auto head = row.head(cols);
+          head.noalias() =
+              out_weight.value.middleCols(r * tile, cols).transpose() * features.col(l);
+          head += out_bias.value.col(0).segment(r * tile, cols);
+          head *= normaliser(target.cols());
+          detail::scatter_tile_row(row, r, tile, target);
+        }
       }
+  }
+
+  // The tile rows decode() must cover for these targets.
+  template <class FeaturesOf, class TargetOf>
+  static Index rows_needed(std::size_t groups, FeaturesOf&& features_of, TargetOf&& target_of) {
+    Index rows = 0;
+    for (std::size_t m = 0; m < groups; ++m)
+      for (Index l = 0; l < features_of(m).cols(); ++l)
+        rows = std::max(rows, within_tile(target_of(m, l).rows()));
+    return rows;
   }
 
   // Raw (unnormalised) tile column c, rows [0, rows), for many layers at once: out (rows x n) =
@@ -144,30 +165,102 @@ class WeightDecoder {
     }
   }
 
-  // Sizes the gradient workspace for `nodes` weight nodes; call before backward_block.
+  // Sizes the gradient workspace for `nodes` weight nodes (single-group use of backward_block).
   static void begin_backward(Index nodes, GradWorkspace& g) { g.feature_grad.resize(d2, nodes); }
 
-  // Accumulates the last Linear's gradients from dL/dtarget for the layers l < n (grad_of(l))
-  // and sets feature_grad.col(l); the transpose of decode(), in the same tile-row order.
-  template <class GradOf>
-  void backward_block(Index n, const Workspace& ws, GradOf&& grad_of, GradWorkspace& g) {
-    g.feature_grad.leftCols(n).setZero();
+  // The transpose of decode(), in the same tile-row order, for `groups` architectures at once:
+  // accumulates the last Linear's gradients from dL/dtarget (grad_of(m, l)) and sets
+  // feature_grad_of(m).col(l) (d2 x layers of group m; zeroed here). Every output gradient is a
+  // sum over the layers that use it in (m, l) order, so the result does not depend on how many
+  // groups are batched. With `factored`, the last Linear's gradients are appended there instead
+  // of accumulated (see apply_factored): per layer, in (m, l) order, the record [rows, cols,
+  // feature column (d2), normalised tile gradient (rows x cols, row-major)], about out * in
+  // values instead of d2 * T * T.
+  template <class FeaturesOf, class GradOf, class FeatureGradOf>
+  void backward_block(std::size_t groups, FeaturesOf&& features_of, GradOf&& grad_of,
+                      FeatureGradOf&& feature_grad_of, GradWorkspace& g,
+                      std::vector<Scalar>* factored = nullptr) {
     g.row.resize(tile);
     Index max_rows = 0;
-    for (Index l = 0; l < n; ++l) max_rows = std::max(max_rows, within_tile(grad_of(l).rows()));
+    g.group_first.resize(groups + 1);
+    g.group_first[0] = 0;
+    for (std::size_t m = 0; m < groups; ++m) {
+      feature_grad_of(m).setZero();
+      const Index layers = features_of(m).cols();
+      g.group_first[m + 1] = g.group_first[m] + layers;
+      for (Index l = 0; l < layers; ++l)
+        max_rows = std::max(max_rows, within_tile(grad_of(m, l).rows()));
+    }
+    if (factored != nullptr) {
+      g.record_start.resize(static_cast<std::size_t>(g.group_first[groups]));
+      for (std::size_t m = 0; m < groups; ++m)
+        for (Index l = 0; l < features_of(m).cols(); ++l) {
+          const Index rows = within_tile(grad_of(m, l).rows());
+          const Index cols = within_tile(grad_of(m, l).cols());
+          const auto start = factored->size();
+          g.record_start[static_cast<std::size_t>(g.group_first[m] + l)] = start;
+          factored->resize(start + static_cast<std::size_t>(2 + d2 + rows * cols));
+          (*factored)[start] = static_cast<Scalar>(rows);
+          (*factored)[start + 1] = static_cast<Scalar>(cols);
+          Eigen::Map<Vector<Scalar>>(factored->data() + start + 2, d2) = features_of(m).col(l);
+        }
+    }
     for (Index r = 0; r < max_rows; ++r)
-      for (Index l = 0; l < n; ++l) {
-        const auto& grad = grad_of(l);
-        if (r >= within_tile(grad.rows())) continue;
-        const Index cols = within_tile(grad.cols());
-        detail::gather_tile_row(grad, r, tile, cols, g.row);
-        auto row = g.row.head(cols);
-        row *= normaliser(grad.cols());
-        out_weight.grad.middleCols(r * tile, cols).noalias() +=
-            ws.features.col(l) * row.transpose();
-        out_bias.grad.col(0).segment(r * tile, cols) += row;
-        g.feature_grad.col(l).noalias() += out_weight.value.middleCols(r * tile, cols) * row;
+      for (std::size_t m = 0; m < groups; ++m) {
+        const auto& features = features_of(m);
+        auto feature_grad = feature_grad_of(m);
+        for (Index l = 0; l < features.cols(); ++l) {
+          const auto& grad = grad_of(m, l);
+          if (r >= within_tile(grad.rows())) continue;
+          const Index cols = within_tile(grad.cols());
+          detail::gather_tile_row(grad, r, tile, cols, g.row);
+          auto row = g.row.head(cols);
+          row *= normaliser(grad.cols());
+          if (factored != nullptr) {
+            const std::size_t start =
+                g.record_start[static_cast<std::size_t>(g.group_first[m] + l)];
+            Eigen::Map<Vector<Scalar>>(factored->data() + start + 2 + d2 + r * cols, cols) = row;
+          } else {
+            out_weight.grad.middleCols(r * tile, cols).noalias() +=
+                features.col(l) * row.transpose();
+            out_bias.grad.col(0).segment(r * tile, cols) += row;
+          }
+          feature_grad.col(l).noalias() += out_weight.value.middleCols(r * tile, cols) * row;
+        }
       }
+  }
+
+  // Accumulates `scale` times the last Linear's gradients recorded by backward_block(...,
+  // factored), record by record: bitwise what backward_block would have accumulated for scale 1.
+  // Records are self-delimiting, so the records of several ranks can be applied as one span.
+  void apply_factored(std::span<const Scalar> records, Scalar scale = Scalar(1)) {
+    std::size_t at = 0;
+    while (at < records.size()) {
+      core::require(records.size() - at >= static_cast<std::size_t>(2 + d2),
+                    "WeightDecoder::apply_factored: truncated record at value ", at, " of ",
+                    records.size());
+      const Scalar rows_value = records[at];
+      const Scalar cols_value = records[at + 1];
+      core::require(rows_value >= 1 && rows_value <= tile && cols_value >= 1 &&
+                        cols_value <= tile && rows_value == std::floor(rows_value) &&
+                        cols_value == std::floor(cols_value),
+                    "WeightDecoder::apply_factored: record at value ", at, " has shape ",
+                    rows_value, "x", cols_value, ", expected whole numbers in 1..", tile);
+      const auto rows = static_cast<Index>(rows_value);
+      const auto cols = static_cast<Index>(cols_value);
+      const std::size_t length = static_cast<std::size_t>(2 + d2 + rows * cols);
+      core::require(records.size() - at >= length,
+                    "WeightDecoder::apply_factored: record at value ", at, " needs ", length,
+                    " values, ", records.size() - at, " left");
+      const Matrix<Scalar, d2, 1> features =
+          scale * Eigen::Map<const Matrix<Scalar, d2, 1>>(records.data() + at + 2);
+      for (Index r = 0; r < rows; ++r) {
+        const Eigen::Map<const Vector<Scalar>> row(records.data() + at + 2 + d2 + r * cols, cols);
+        out_weight.grad.middleCols(r * tile, cols).noalias() += features * row.transpose();
+        out_bias.grad.col(0).segment(r * tile, cols) += scale * row;
+      }
+      at += length;
+    }
   }
 
   // Reference counterpart of backward_block: the full tile * tile output gradient.

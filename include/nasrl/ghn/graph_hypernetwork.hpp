@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <span>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -30,6 +31,14 @@
 #include "nasrl/nn/dynamic_mlp.hpp"
 
 namespace nasrl::ghn {
+
+// Runs task(i) for i < n on the calling thread: estimate_batch's default.
+struct SerialFor {
+  template <class Task>
+  void operator()(std::size_t n, Task&& task) const {
+    for (std::size_t i = 0; i < n; ++i) task(i);
+  }
+};
 
 template <class Scalar = float, GhnConfig Config = GhnConfig{}>
 class GraphHyperNetwork {
@@ -86,13 +95,45 @@ class GraphHyperNetwork {
   // Writes the estimated weights of `arch` into policy.weight(i).value / policy.bias(i).value.
   void estimate(const arch::Architecture& arch, EstimateCache& cache, Policy& policy) const {
     forward_features(arch, cache, policy);
-    const auto layers = static_cast<Index>(cache.graph_.num_layers());
-    weight_decoder_.decode(
-        layers, cache.weights_, [&](Index l) -> auto& {
-          return policy.weight(static_cast<std::size_t>(l)).value;
-        });
-    for (Index l = 0; l < layers; ++l)
-      bias_decoder_.decode(l, cache.biases_, policy.bias(static_cast<std::size_t>(l)).value);
+    auto features_of = [&](std::size_t) -> const auto& {
+      return cache.weights_.features;
+    };
+    auto target_of = [&](std::size_t, Index l) -> auto& {
+      return policy.weight(static_cast<std::size_t>(l)).value;
+    };
+    weight_decoder_.decode(1, features_of, target_of, 0,
+                           Weights::rows_needed(1, features_of, target_of));
+    decode_biases(cache, policy);
+  }
+
+  // estimate() for several architectures at once (the meta-batch of a HyperPPO minibatch), with
+  // the same result: the weight decoder rows that one tile row needs are read from memory once
+  // for all of them instead of once per architecture. parallel(n, task) runs task(i) for i < n
+  // (serially by default, or on a thread pool: every output is written by one task).
+  template <class Parallel = SerialFor>
+  void estimate_batch(std::span<const arch::Architecture> archs, std::span<EstimateCache> caches,
+                      std::span<Policy> policies, Parallel&& parallel = {}) const {
+    core::require(caches.size() == archs.size() && policies.size() == archs.size(),
+                  "GraphHyperNetwork::estimate_batch: ", archs.size(), " architectures, ",
+                  caches.size(), " caches and ", policies.size(),
+                  " policies, expected one of each per architecture");
+    parallel(archs.size(),
+             [&](std::size_t m) { forward_features(archs[m], caches[m], policies[m]); });
+    auto features_of = [&](std::size_t m) -> const auto& {
+      return caches[m].weights_.features;
+    };
+    auto target_of = [&](std::size_t m, Index l) -> auto& {
+      return policies[m].weight(static_cast<std::size_t>(l)).value;
+    };
+    const Index rows = Weights::rows_needed(archs.size(), features_of, target_of);
+    constexpr Index rows_per_task = 16;
+    parallel(static_cast<std::size_t>((rows + rows_per_task - 1) / rows_per_task),
+             [&](std::size_t task) {
+               const Index begin = static_cast<Index>(task) * rows_per_task;
+               weight_decoder_.decode(archs.size(), features_of, target_of, begin,
+                                      std::min(rows, begin + rows_per_task));
+             });
+    parallel(archs.size(), [&](std::size_t m) { decode_biases(caches[m], policies[m]); });
   }
 
   [[nodiscard]] Policy estimate(const arch::Architecture& arch) const {
@@ -115,12 +156,79 @@ class GraphHyperNetwork {
 
   // Reads dL/d(estimated weights) from policy.weight(i).grad / policy.bias(i).grad and
   // ACCUMULATES dL/d(GHN parameters). `cache` must hold the estimate that produced `policy`.
-  void backward(const EstimateCache& cache, const Policy& policy) {
-    backward_impl(cache, policy, false);
+  // With `factored`, the gradient of the weight decoder's last Linear (out_weight, out_bias: 97 %
+  // of the GHN) is appended there in factored form instead (WeightDecoder::backward_block), to be
+  // exchanged between ranks and accumulated with apply_factored_gradients.
+  void backward(const EstimateCache& cache, const Policy& policy,
+                std::vector<Scalar>* factored = nullptr) {
+    backward_batch(std::span<const EstimateCache>(&cache, 1), std::span<const Policy>(&policy, 1),
+                   factored);
+  }
+
+  // backward() of several estimates at once, bitwise the same as one after the other: the
+  // weight decoder's rows and gradient rows that one tile row touches are visited once for all.
+  void backward_batch(std::span<const EstimateCache> caches, std::span<const Policy> policies,
+                      std::vector<Scalar>* factored = nullptr) {
+    core::require(caches.size() == policies.size(),
+                  "GraphHyperNetwork::backward_batch: ", caches.size(), " caches for ",
+                  policies.size(), " policies, expected one each");
+    Index layers = 0;
+    batch_first_.resize(caches.size());
+    for (std::size_t m = 0; m < caches.size(); ++m) {
+      core::require(caches[m].valid_, "GraphHyperNetwork::backward: the cache holds no estimate");
+      require_policy_shape(caches[m].graph_, policies[m], "GraphHyperNetwork::backward");
+      batch_first_[m] = layers;
+      layers += static_cast<Index>(caches[m].graph_.num_layers());
+    }
+    // Grows only, so that a training loop allocates nothing once the largest batch was seen.
+    if (batch_feature_grad_.cols() < layers)
+      batch_feature_grad_.resize(Config.decoder_features, layers);
+    auto features_of = [&](std::size_t m) -> const auto& {
+      return caches[m].weights_.features;
+    };
+    weight_decoder_.backward_block(
+        caches.size(), features_of,
+        [&](std::size_t m, Index l) -> const auto& {
+          return policies[m].weight(static_cast<std::size_t>(l)).grad;
+        },
+        [&](std::size_t m) {
+          return batch_feature_grad_.middleCols(batch_first_[m],
+                                                static_cast<Index>(caches[m].graph_.num_layers()));
+        },
+        batch_scratch_, factored);
+    for (std::size_t m = 0; m < caches.size(); ++m) {
+      const auto n = static_cast<Index>(caches[m].graph_.num_layers());
+      backward_rest(caches[m], policies[m], batch_feature_grad_.middleCols(batch_first_[m], n));
+    }
+  }
+
+  // Accumulates `scale` times the factored decoder gradients of backward(..., factored).
+  void apply_factored_gradients(std::span<const Scalar> records, Scalar scale = Scalar(1)) {
+    weight_decoder_.apply_factored(records, scale);
+  }
+
+  // The parameters whose gradients backward(..., factored) accumulates directly: all but the
+  // weight decoder's last Linear.
+  template <class F>
+  void visit_unfactored_params(F&& f) {
+    gnn_.visit_params(f);
+    f(weight_decoder_.weight1);
+    f(weight_decoder_.bias1);
+    f(weight_decoder_.weight2);
+    f(weight_decoder_.bias2);
+    bias_decoder_.visit_params(f);
   }
   // Backward of estimate_full_decode (full-width decoder gradient), the benchmark baseline.
   void backward_full_decode(const EstimateCache& cache, const Policy& policy) {
-    backward_impl(cache, policy, true);
+    core::require(cache.valid_, "GraphHyperNetwork::backward: the cache holds no estimate");
+    require_policy_shape(cache.graph_, policy, "GraphHyperNetwork::backward");
+    auto& s = scratch_for(cache);
+    const auto layers = static_cast<Index>(cache.graph_.num_layers());
+    Weights::begin_backward(layers, s.weights);
+    for (Index l = 0; l < layers; ++l)
+      weight_decoder_.backward_full(l, cache.weights_,
+                                    policy.weight(static_cast<std::size_t>(l)).grad, s.weights);
+    backward_rest(cache, policy, s.weights.feature_grad);
   }
 
   // Every architecture of `space`, estimated in parallel over `threads` std::threads.
@@ -347,27 +455,29 @@ class GraphHyperNetwork {
     cache.valid_ = true;
   }
 
-  void backward_impl(const EstimateCache& cache, const Policy& policy, bool full_decode) {
-    core::require(cache.valid_, "GraphHyperNetwork::backward: the cache holds no estimate");
-    require_policy_shape(cache.graph_, policy, "GraphHyperNetwork::backward");
-    // One scratch per layer count: every size in it depends only on that count, so backward
-    // allocates nothing once each depth has been seen.
+  void decode_biases(EstimateCache& cache, Policy& policy) const {
+    for (Index l = 0; l < static_cast<Index>(cache.graph_.num_layers()); ++l)
+      bias_decoder_.decode(l, cache.biases_, policy.bias(static_cast<std::size_t>(l)).value);
+  }
+
+  // One scratch per layer count: every size in it depends only on that count, so backward
+  // allocates nothing once each depth has been seen.
+  BackwardScratch& scratch_for(const EstimateCache& cache) {
     const std::size_t depth_slot = cache.graph_.num_layers();
     if (scratch_.size() <= depth_slot) scratch_.resize(depth_slot + 1);
-    auto& s = scratch_[depth_slot];
+    return scratch_[depth_slot];
+  }
+
+  // Everything of backward() after the weight decoder's last Linear: `feature_grad` holds
+  // dL/d(its input features), one column per layer.
+  template <class FeatureGrad>
+  void backward_rest(const EstimateCache& cache, const Policy& policy,
+                     const FeatureGrad& feature_grad) {
+    auto& s = scratch_for(cache);
     const auto layers = static_cast<Index>(cache.graph_.num_layers());
     Weights::begin_backward(layers, s.weights);
+    if (s.weights.feature_grad.data() != feature_grad.data()) s.weights.feature_grad = feature_grad;
     Biases::begin_backward(layers, s.biases);
-    if (full_decode) {
-      for (Index l = 0; l < layers; ++l)
-        weight_decoder_.backward_full(l, cache.weights_,
-                                      policy.weight(static_cast<std::size_t>(l)).grad, s.weights);
-    } else {
-      weight_decoder_.backward_block(
-          layers, cache.weights_,
-          [&](Index l) -> const auto& { return policy.weight(static_cast<std::size_t>(l)).grad; },
-          s.weights);
-    }
     for (Index l = 0; l < layers; ++l)
       bias_decoder_.backward_block(l, cache.biases_, policy.bias(static_cast<std::size_t>(l)).grad,
                                    s.biases);
@@ -388,6 +498,9 @@ class GraphHyperNetwork {
   Weights weight_decoder_;
   Biases bias_decoder_;
   std::vector<BackwardScratch> scratch_;
+  typename Weights::GradWorkspace batch_scratch_;  // backward_batch's weight decoder pass
+  Matrix<Scalar, Config.decoder_features, Dynamic> batch_feature_grad_;
+  std::vector<Index> batch_first_;  // backward_batch: first feature-gradient column of each
 };
 
 }  // namespace nasrl::ghn

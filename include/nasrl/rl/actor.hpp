@@ -7,7 +7,7 @@
 //
 // Actor interface used by rl::Trainer:
 //   groups(), begin_iteration(rng), policy(m), architecture_id(m), critic_features(m, out),
-//   refresh(m) before each minibatch loss, accumulate(m) after the policy's backward,
+//   refresh(pool) before each minibatch's losses, accumulate() after the policies' backward,
 //   visit_params(f) over the trainable parameters, save(writer, prefix), load(reader, prefix).
 
 #include <cmath>
@@ -18,6 +18,7 @@
 #include "nasrl/core/checkpoint.hpp"
 #include "nasrl/core/param.hpp"
 #include "nasrl/core/rng.hpp"
+#include "nasrl/core/thread_pool.hpp"
 #include "nasrl/nn/dynamic_mlp.hpp"
 #include "nasrl/nn/layer.hpp"
 
@@ -51,8 +52,8 @@ class FixedActor {
   [[nodiscard]] std::size_t architecture_id(std::size_t) const { return 0; }
   template <class Out>
   void critic_features(std::size_t, Out&&) const {}
-  void refresh(std::size_t) {}
-  void accumulate(std::size_t) {}
+  void refresh(core::ThreadPool&) {}
+  void accumulate() {}
 
   template <class F>
   void visit_params(F&& f) {

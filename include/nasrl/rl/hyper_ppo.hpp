@@ -10,7 +10,9 @@
 
 #include "nasrl/arch/sampler.hpp"
 #include "nasrl/arch/search_space.hpp"
+#include "nasrl/core/communicator.hpp"
 #include "nasrl/core/error.hpp"
+#include "nasrl/core/thread_pool.hpp"
 #include "nasrl/ghn/graph_hypernetwork.hpp"
 #include "nasrl/rl/trainer.hpp"
 
@@ -45,9 +47,11 @@ class GhnActor {
   void begin_iteration(core::Rng& rng) {
     ids_ = sampler_.sample(rng, caches_.size());
     policies_.clear();
+    archs_.clear();
     for (std::size_t m = 0; m < ids_.size(); ++m) {
-      policies_.push_back(ghn_.make_policy(space_->at(ids_[m])));
-      ghn_.estimate(space_->at(ids_[m]), caches_[m], policies_[m]);
+      archs_.push_back(space_->at(ids_[m]));
+      policies_.push_back(ghn_.make_policy(archs_[m]));
+      ghn_.estimate(archs_[m], caches_[m], policies_[m]);
     }
   }
 
@@ -66,12 +70,42 @@ class GhnActor {
                    : Scalar(0);
   }
 
-  // The GHN parameters changed since the last estimate (an Adam step): estimate again.
-  void refresh(std::size_t m) {
-    core::zero_grad(policies_[m]);
-    ghn_.estimate(space_->at(ids_[m]), caches_[m], policies_[m]);
+  // The GHN parameters changed since the last estimate (an Adam step): estimate all sampled
+  // architectures again, in one batch (the decoder is read once for all), on the pool.
+  void refresh(core::ThreadPool& pool) {
+    for (auto& policy : policies_) core::zero_grad(policy);
+    ghn_.estimate_batch(archs_, caches_, policies_,
+                        [&](std::size_t n, auto&& task) { pool.parallel_for(n, task); });
   }
-  void accumulate(std::size_t m) { ghn_.backward(caches_[m], policies_[m]); }
+  // After the policies' backward: their gradients into the GHN's, in one batch.
+  void accumulate() {
+    ghn_.backward_batch(caches_, policies_, factor_gradients_ ? &factored_ : nullptr);
+  }
+
+  // Data-parallel training: instead of all-reducing the weight decoder's 128 x 65 536 gradient,
+  // every rank records its architectures' gradients factored (feature column and tile gradient
+  // per layer: ~Σ out·in values), the records of all ranks are gathered and every rank
+  // accumulates them in rank order, so all hold the same mean gradient; the remaining
+  // parameters (visit_allreduced_params) go through the usual all-reduce.
+  void factor_gradients(bool on) {
+    factor_gradients_ = on;
+    factored_.clear();
+  }
+  void exchange_factored_gradients(core::Communicator& comm) {
+    comm.allgatherv(factored_, gathered_, gathered_counts_);
+    ghn_.apply_factored_gradients(gathered_, Scalar(1) / static_cast<Scalar>(comm.size()));
+    factored_.clear();
+  }
+  [[nodiscard]] bool factors_gradients() const { return factor_gradients_; }
+  // Values every rank received in the last exchange.
+  [[nodiscard]] std::size_t values_gathered() const { return gathered_.size(); }
+  template <class F>
+  void visit_allreduced_params(F&& f) {
+    if (factor_gradients_)
+      ghn_.visit_unfactored_params(f);
+    else
+      ghn_.visit_params(f);
+  }
 
   template <class F>
   void visit_params(F&& f) {
@@ -94,7 +128,12 @@ class GhnActor {
   arch::Sampler sampler_;
   std::vector<Cache> caches_;
   std::vector<Policy> policies_;
+  std::vector<arch::Architecture> archs_;
   std::vector<std::size_t> ids_;
+  bool factor_gradients_ = false;
+  std::vector<Scalar> factored_;
+  std::vector<Scalar> gathered_;
+  std::vector<int> gathered_counts_;
 };
 
 // The search space must outlive the trainer.

@@ -16,6 +16,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <concepts>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -66,6 +67,16 @@ struct IterationStats {
 class TrainingDiverged : public Error {
  public:
   using Error::Error;
+};
+
+// Actors whose largest gradients can be exchanged in factored form (GhnActor).
+template <class Actor>
+concept FactorsGradients = requires(Actor& actor, const Actor& const_actor,
+                                    core::Communicator& comm) {
+  actor.factor_gradients(true);
+  actor.exchange_factored_gradients(comm);
+  { const_actor.factors_gradients() } -> std::convertible_to<bool>;
+  { const_actor.values_gathered() } -> std::convertible_to<std::size_t>;
 };
 
 template <env::Env E, class Actor, class Scalar = float>
@@ -181,6 +192,7 @@ class Trainer {
     AllLogStds all_log_stds{log_std_};
     core::broadcast_params(comm, 0, actor_, critic_, all_log_stds);
     if (comm.rank() > 0) rng_ = rng_.split(rank_stream());
+    if constexpr (FactorsGradients<Actor>) actor_.factor_gradients(comm.size() > 1);
   }
 
   // Everything needed to continue exactly: parameters, Adam moments and step count,
@@ -290,10 +302,26 @@ class Trainer {
   [[nodiscard]] long env_steps() const { return env_steps_; }
   [[nodiscard]] const IterationStats& last_stats() const { return last_stats_; }
   [[nodiscard]] double learning_rate() const { return adam_.learning_rate(); }
-  // Values exchanged by the gradient all-reduce of one update (0 before the first one).
+  // Values exchanged per update (0 before the first distributed one): the gradient all-reduce's,
+  // and those every rank receives from the gather of factored gradients (HyperPPO).
   [[nodiscard]] std::size_t values_per_allreduce() const { return averager_.values_per_call(); }
+  [[nodiscard]] std::size_t values_gathered_per_update() const {
+    if constexpr (FactorsGradients<Actor>)
+      return actor_.values_gathered();
+    else
+      return 0;
+  }
 
  private:
+  // The actor's parameters that the all-reduce averages (all of them unless it factors some).
+  struct AllreducedActorParams {
+    Actor& actor;
+    template <class F>
+    void visit_params(F&& f) {
+      actor.visit_allreduced_params(f);
+    }
+  };
+
   // Lets broadcast_params see every architecture's log-std, not only the selected ones.
   struct AllLogStds {
     LogStd<Scalar>& log_std;
@@ -466,9 +494,10 @@ class Trainer {
         if (slice_observer_)
           for (std::size_t m = 0; m < groups_; ++m)
             slice_observer_(m, mb_inputs_.middleCols(static_cast<Index>(m) * slice_, slice_));
-        // Architectures are independent up to the policy gradients: estimate, loss and policy
-        // backward run in parallel; the GHN backward (shared gradients) runs in order, beside the
-        // critic on the other thread.
+        // The actor estimates all policies (HyperPPO: one batched GHN pass on the pool); the
+        // architectures' losses and policy backward passes are independent and run in parallel;
+        // the GHN backward (shared gradients) runs beside the critic on the other thread.
+        actor_.refresh(pool_);
         pool_.parallel_for(groups_, [&](std::size_t m) { policy_loss_of(m, loss_config); });
         for (std::size_t m = 0; m < groups_; ++m) {
           minibatch += group_[m].stats;
@@ -476,7 +505,7 @@ class Trainer {
         }
         pool_.parallel_for(2, [&](std::size_t part) {
           if (part == 0) {
-            for (std::size_t m = 0; m < groups_; ++m) actor_.accumulate(m);
+            actor_.accumulate();
           } else {
             mb_values_ = critic_.forward(mb_inputs_);
             minibatch.value_loss =
@@ -487,7 +516,13 @@ class Trainer {
         });
         if (distributed()) {
           communicate([&](core::Communicator& comm) {
-            averager_.average(comm, actor_, critic_, log_std_);
+            if constexpr (FactorsGradients<Actor>) {
+              if (actor_.factors_gradients()) actor_.exchange_factored_gradients(comm);
+              AllreducedActorParams actor_params{actor_};
+              averager_.average(comm, actor_params, critic_, log_std_);
+            } else {
+              averager_.average(comm, actor_, critic_, log_std_);
+            }
             // The statistics too, so that KL-adaptive learning rates stay equal on all ranks.
             std::array<double, 5> values{minibatch.policy_loss, minibatch.value_loss,
                                          minibatch.entropy, minibatch.approx_kl,
@@ -527,7 +562,6 @@ class Trainer {
   // Policy part of the loss for architecture m's slice of the minibatch, into group_[m].
   void policy_loss_of(std::size_t m, const PpoLossConfig& loss_config) {
     GroupWork& work = group_[m];
-    actor_.refresh(m);
     const Index begin = static_cast<Index>(m) * slice_;
     auto& policy = actor_.policy(m);
     work.mean = policy.forward(mb_inputs_.template topRows<obs_dim>().middleCols(begin, slice_));
