@@ -5,8 +5,11 @@
 
 #include <benchmark/benchmark.h>
 
+#include <nasrl/arch/sampler.hpp>
 #include <nasrl/arch/search_space.hpp>
+#include <nasrl/core/adam.hpp>
 #include <nasrl/ghn/graph_hypernetwork.hpp>
+#include <vector>
 
 using namespace nasrl;
 using Ghn = ghn::GraphHyperNetwork<float>;
@@ -80,6 +83,78 @@ void BM_EstimateBackward(benchmark::State& state) {
   state.SetLabel(arch.to_string() + ", batch 64");
 }
 
+// A HyperPPO meta-batch: 16 architectures drawn by the default (biased) sampler, with policies
+// whose gradients are given (1e-3 everywhere).
+struct MetaBatch {
+  std::vector<arch::Architecture> archs;
+  std::vector<Ghn::EstimateCache> caches;
+  std::vector<Ghn::Policy> policies;
+  Index params = 0;
+
+  explicit MetaBatch(const Ghn& ghn) {
+    static const auto space = arch::SearchSpace::mlp();
+    core::Rng rng{3};
+    for (std::size_t id : arch::Sampler(arch::SamplingMode::biased, space).sample(rng, 16))
+      archs.push_back(space.at(id));
+    caches.resize(archs.size());
+    for (const auto& arch : archs) {
+      policies.push_back(ghn.make_policy(arch));
+      params += core::num_params(policies.back());
+      policies.back().visit_params([](auto& p) { p.grad.setConstant(1e-3f); });
+    }
+  }
+};
+
+// The GHN part of one HyperPPO minibatch: estimate and backward for a meta-batch. Batched = 1 is
+// what the trainer does (estimate_batch / backward_batch: decoder rows visited once for all 16);
+// batched = 0, the in-run baseline, is one architecture after the other (same result).
+void BM_MetaBatch(benchmark::State& state) {
+  const bool batched = state.range(0) != 0;
+  Ghn& ghn = shared_ghn();
+  MetaBatch batch(ghn);
+  auto& [archs, caches, policies, params] = batch;
+  for (auto _ : state) {
+    if (batched) {
+      ghn.estimate_batch(archs, caches, policies);
+      ghn.backward_batch(caches, policies);
+    } else {
+      for (std::size_t m = 0; m < archs.size(); ++m) ghn.estimate(archs[m], caches[m], policies[m]);
+      for (std::size_t m = 0; m < archs.size(); ++m) ghn.backward(caches[m], policies[m]);
+    }
+    benchmark::DoNotOptimize(ghn.weight_decoder().out_weight.grad.data());
+  }
+  state.counters["policy_params"] = static_cast<double>(params);
+}
+
+// Data-parallel HyperPPO: accumulating one rank's factored decoder gradients (the records of a
+// meta-batch, as above). Every rank applies the records of every rank, so this is the compute
+// that the factored exchange adds per extra rank and minibatch.
+void BM_ApplyFactored(benchmark::State& state) {
+  Ghn& ghn = shared_ghn();
+  MetaBatch batch(ghn);
+  ghn.estimate_batch(batch.archs, batch.caches, batch.policies);
+  std::vector<float> records;
+  ghn.backward_batch(batch.caches, batch.policies, &records);
+  for (auto _ : state) {
+    ghn.apply_factored_gradients(records, 0.5f);
+    benchmark::DoNotOptimize(ghn.weight_decoder().out_weight.grad.data());
+  }
+  state.counters["record_MB"] =
+      static_cast<double>(records.size() * sizeof(float)) / (1024.0 * 1024.0);
+}
+
+// What every HyperPPO minibatch also pays whatever its size: the gradient-norm clip and the dense
+// Adam step (moments, update, zeroing) over all 8.5 M GHN parameters.
+void BM_GhnOptimizerStep(benchmark::State& state) {
+  Ghn& ghn = shared_ghn();
+  core::Adam adam(core::AdamConfig{});
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(core::clip_grad_norm(1.0, ghn));
+    adam.step_and_zero_grad(ghn);
+  }
+  state.counters["params"] = static_cast<double>(core::num_params(ghn));
+}
+
 // Into policies constructed once (the evaluation loop's case); threads = range(0).
 void BM_EstimateAll(benchmark::State& state) {
   const Ghn& ghn = shared_ghn();
@@ -115,6 +190,9 @@ BENCHMARK_TEMPLATE(BM_EstimateBackward, false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_EstimateBackward, true)
     ->Name("BM_EstimateBackward_FullDecode")
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MetaBatch)->ArgName("batched")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ApplyFactored)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GhnOptimizerStep)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EstimateAll)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EstimateAllAllocating)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -192,7 +192,8 @@ class Trainer {
     AllLogStds all_log_stds{log_std_};
     core::broadcast_params(comm, 0, actor_, critic_, all_log_stds);
     if (comm.rank() > 0) rng_ = rng_.split(rank_stream());
-    if constexpr (FactorsGradients<Actor>) actor_.factor_gradients(comm.size() > 1);
+    if constexpr (FactorsGradients<Actor>)
+      actor_.factor_gradients(comm.size() > 1 && comm.size() <= factored_exchange_max_ranks);
   }
 
   // Everything needed to continue exactly: parameters, Adam moments and step count,
@@ -302,6 +303,14 @@ class Trainer {
   [[nodiscard]] long env_steps() const { return env_steps_; }
   [[nodiscard]] const IterationStats& last_stats() const { return last_stats_; }
   [[nodiscard]] double learning_rate() const { return adam_.learning_rate(); }
+  // Up to this many ranks, distribute() lets an actor that can (HyperPPO) exchange its largest
+  // gradients in factored form: every rank then applies the records of every rank, ~2.9 ms per
+  // rank and minibatch for M = 16 on the default space (bench_ghn BM_ApplyFactored), against
+  // ~8 ms for all-reducing the 32 MiB dense gradient on one machine (~5 ms on 100 Gb/s); beyond
+  // it the dense all-reduce is cheaper. actor().factor_gradients(bool) after distribute()
+  // overrides the choice.
+  static constexpr int factored_exchange_max_ranks = 3;
+
   // Values exchanged per update (0 before the first distributed one): the gradient all-reduce's,
   // and those every rank receives from the gather of factored gradients (HyperPPO).
   [[nodiscard]] std::size_t values_per_allreduce() const { return averager_.values_per_call(); }
