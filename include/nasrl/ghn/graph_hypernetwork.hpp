@@ -218,6 +218,7 @@ class GraphHyperNetwork {
     f(weight_decoder_.bias2);
     bias_decoder_.visit_params(f);
   }
+
   // Backward of estimate_full_decode (full-width decoder gradient), the benchmark baseline.
   void backward_full_decode(const EstimateCache& cache, const Policy& policy) {
     core::require(cache.valid_, "GraphHyperNetwork::backward: the cache holds no estimate");
