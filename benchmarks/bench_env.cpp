@@ -12,6 +12,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 
 #include <btBulletDynamicsCommon.h>
 
@@ -161,20 +162,31 @@ void BM_QuadrotorStepRandom(benchmark::State& state) {
 }
 BENCHMARK(BM_QuadrotorStepRandom);
 
+// Flying quadrotors: the scripted controller's 64 actions are computed on the calling thread
+// (the policy's share of a training loop). step_only = 1 times VecEnv::step alone, 0 the loop.
 void BM_QuadrotorVecEnvFlying(benchmark::State& state) {
+  const bool step_only = state.range(1) != 0;
   VecEnv<Quadrotor> envs(vec_envs, 1, static_cast<int>(state.range(0)));
   const HoverController controller(envs.env(0).config().dynamics);
   envs.reset();
   Matrix<double, 4, Dynamic> actions(4, vec_envs);
   for (auto _ : state) {
+    const auto loop_start = std::chrono::steady_clock::now();
     for (Index i = 0; i < vec_envs; ++i)
       actions.col(i) = controller.action(envs.observations().col(i));
+    const auto step_start = std::chrono::steady_clock::now();
     envs.step(actions);
+    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                         (step_only ? step_start : loop_start))
+                               .count());
     benchmark::DoNotOptimize(envs.rewards().data());
   }
   set_rate(state, vec_envs);
 }
-BENCHMARK(BM_QuadrotorVecEnvFlying)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime();
+BENCHMARK(BM_QuadrotorVecEnvFlying)
+    ->ArgNames({"threads", "step_only"})
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->UseManualTime();
 
 void BM_QuadrotorVecEnvRandom(benchmark::State& state) {
   VecEnv<Quadrotor> envs(vec_envs, 1, static_cast<int>(state.range(0)));

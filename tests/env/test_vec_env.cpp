@@ -18,8 +18,11 @@ struct Rollout {
   std::vector<env::EpisodeRecord<Pendulum::Info>> episodes;
 };
 
+// Every step on the pool (Pendulum steps are small enough that the grain would keep them on
+// the calling thread), so that the threads' sharing of the envs is what is tested.
 Rollout rollout(Index n, int threads, int steps) {
   VecEnv<Pendulum> envs(n, 2024, threads);
+  envs.set_serial_below(0);
   core::Rng policy(7);
   Rollout r;
   r.observations.push_back(envs.reset());

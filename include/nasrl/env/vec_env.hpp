@@ -5,9 +5,10 @@
 // Determinism: env i draws the seed of each new episode from its own stream
 // core::Rng(seed).split(i), and every env is stepped by exactly one thread per step, so results
 // are bitwise identical for any thread count. The calling thread and T-1 workers (created once in
-// the constructor) repeatedly claim the next contiguous chunk of about n/(8T) envs from a shared
-// counter, so a thread that the OS delays (a shared machine) leaves its share to the others
-// instead of stalling the step. Workers spin briefly and then sleep on an atomic wait, so an idle
+// the constructor) repeatedly claim the next contiguous chunk of about n/(8T) envs, each from its
+// own segment of n/T envs first (so an env stays on one core's cache) and then from the others',
+// so a thread that the OS delays (a shared machine) leaves its share to the others instead of
+// stalling the step. Workers spin briefly and then sleep on an atomic wait, so an idle
 // pool costs no CPU.
 //
 // Grain: a step whose work is too small to share (64 Pendulums take ~2 us; handing chunks to
@@ -89,6 +90,7 @@ class VecEnv {
     threads_ = static_cast<int>(std::min<Index>(threads, n));
     chunk_ = std::max<Index>(1, n / (8 * threads_));
     errors_.resize(static_cast<std::size_t>(threads_));
+    claims_ = std::vector<Claim>(static_cast<std::size_t>(threads_));
     workers_.reserve(static_cast<std::size_t>(threads_ - 1));
     for (int slot = 1; slot < threads_; ++slot)
       workers_.emplace_back([this, slot] { worker_loop(slot); });
@@ -235,7 +237,10 @@ class VecEnv {
     }
     const std::uint32_t generation = generation_.load(std::memory_order_relaxed) + 1;
     completed_.store(0, std::memory_order_relaxed);
-    claims_.store(std::uint64_t{generation} << 32, std::memory_order_relaxed);
+    for (int k = 0; k < threads_; ++k)
+      claims_[static_cast<std::size_t>(k)].next.store(
+          (std::uint64_t{generation} << 32) | static_cast<std::uint64_t>(segment_begin(k)),
+          std::memory_order_relaxed);
     generation_.store(generation, std::memory_order_release);  // publishes all of the above
     generation_.notify_all();
     const auto start = std::chrono::steady_clock::now();  // the wake-up is not the envs' work
@@ -244,8 +249,12 @@ class VecEnv {
     // Wait only for chunks other threads have claimed; a worker that has not woken up yet
     // finds nothing left to claim and is not waited for.
     Index done = completed_.load(std::memory_order_acquire);
-    for (int spin = 0; done != size() && spin < spin_iterations; ++spin)
+    const auto spin_end = std::chrono::steady_clock::now() + spin_time;
+    for (int spin = 0; done != size(); ++spin) {
+      if (spin % 64 == 63 && std::chrono::steady_clock::now() > spin_end) break;
+      cpu_relax();
       done = completed_.load(std::memory_order_acquire);
+    }
     while (done != size()) {
       completed_.wait(done, std::memory_order_acquire);
       done = completed_.load(std::memory_order_acquire);
@@ -304,26 +313,40 @@ class VecEnv {
     std::rethrow_exception(error);
   }
 
-  // Claims the next chunk [begin, end) of this generation; false once the generation is done
-  // or over (a worker that woke up late must not take part in a later generation's chunks).
-  bool claim(std::uint32_t generation, Index& begin, Index& end) {
-    std::uint64_t current = claims_.load(std::memory_order_relaxed);
-    for (;;) {
-      if (static_cast<std::uint32_t>(current >> 32) != generation) return false;
-      begin = static_cast<Index>(current & 0xffffffffu);
-      if (begin >= size()) return false;
-      end = std::min(begin + chunk_, size());
-      const std::uint64_t next =
-          (std::uint64_t{generation} << 32) | static_cast<std::uint64_t>(end);
-      if (claims_.compare_exchange_weak(current, next, std::memory_order_relaxed)) return true;
+  // Thread `slot`'s home envs [segment_begin(slot), segment_begin(slot + 1)).
+  [[nodiscard]] Index segment_begin(int slot) const {
+    return static_cast<Index>(slot) * size() / threads_;
+  }
+
+  // Claims the next chunk [begin, end) of this generation: from the thread's own segment first,
+  // so that an env is stepped by the same core step after step (its physics state stays in that
+  // core's cache), then from the others' (a delayed thread's share is taken over). False once the
+  // generation is done or over (a worker that woke up late must not take part in a later
+  // generation's chunks).
+  bool claim(int slot, std::uint32_t generation, Index& begin, Index& end) {
+    for (int k = 0; k < threads_; ++k) {
+      const int segment = (slot + k) % threads_;
+      auto& counter = claims_[static_cast<std::size_t>(segment)].next;
+      const Index segment_end = segment_begin(segment + 1);
+      std::uint64_t current = counter.load(std::memory_order_relaxed);
+      for (;;) {
+        if (static_cast<std::uint32_t>(current >> 32) != generation) return false;
+        begin = static_cast<Index>(current & 0xffffffffu);
+        if (begin >= segment_end) break;
+        end = std::min(begin + chunk_, segment_end);
+        const std::uint64_t next =
+            (std::uint64_t{generation} << 32) | static_cast<std::uint64_t>(end);
+        if (counter.compare_exchange_weak(current, next, std::memory_order_relaxed)) return true;
+      }
     }
+    return false;
   }
 
   // Runs chunks of envs until none is left; an exception stops this thread's env loop but its
   // chunk still counts as completed, so the caller never hangs.
   Index work(int slot, std::uint32_t generation) {
     Index begin = 0, end = 0, done = 0;
-    while (claim(generation, begin, end)) {
+    while (claim(slot, generation, begin, end)) {
       for (Index i = begin; i < end; ++i) {
         try {
           if (job_ == Job::reset)
@@ -371,8 +394,12 @@ class VecEnv {
     std::uint32_t seen = 0;
     for (;;) {
       std::uint32_t current = generation_.load(std::memory_order_acquire);
-      for (int spin = 0; current == seen && spin < spin_iterations; ++spin)
+      const auto spin_end = std::chrono::steady_clock::now() + spin_time;
+      for (int spin = 0; current == seen; ++spin) {
+        if (spin % 64 == 63 && std::chrono::steady_clock::now() > spin_end) break;
+        cpu_relax();
         current = generation_.load(std::memory_order_acquire);
+      }
       while (current == seen) {
         generation_.wait(seen, std::memory_order_acquire);
         current = generation_.load(std::memory_order_acquire);
@@ -383,9 +410,17 @@ class VecEnv {
     }
   }
 
-  // Long enough to bridge the gap between two steps of a training loop, short enough that a
-  // pool left idle goes to sleep within microseconds.
-  static constexpr int spin_iterations = 20000;
+  // Long enough to bridge the gap between two steps of a training loop (with ~13 us of spinning a
+  // 2-thread step of 64 flying quadrotors took 75.6 us, with 200 us 71 us), short enough that a
+  // pool left idle goes to sleep within a fraction of a millisecond.
+  static constexpr std::chrono::microseconds spin_time{200};
+
+  // Tells the CPU this is a spin-wait (x86 PAUSE), so that the loop yields execution resources.
+  static void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#endif
+  }
 
   std::vector<std::unique_ptr<E>> envs_;  // Bullet-backed envs are neither copyable nor movable
   std::vector<core::Rng> episode_seeds_;
@@ -414,8 +449,12 @@ class VecEnv {
   Job job_ = Job::reset;
   std::vector<Failure> errors_;  // one slot per thread
   std::atomic<std::uint32_t> generation_{0};
-  std::atomic<std::uint64_t> claims_{0};  // generation << 32 | next unclaimed env
-  std::atomic<Index> completed_{0};       // envs of this generation done
+  // Per thread segment: generation << 32 | its next unclaimed env; one cache line each.
+  struct alignas(64) Claim {
+    std::atomic<std::uint64_t> next{0};
+  };
+  std::vector<Claim> claims_;
+  std::atomic<Index> completed_{0};  // envs of this generation done
   std::atomic<bool> stopping_{false};
   std::vector<std::thread> workers_;  // last member: started after, and joined before, the rest
 };
