@@ -5,11 +5,10 @@
 // Determinism: env i draws the seed of each new episode from its own stream
 // core::Rng(seed).split(i), and every env is stepped by exactly one thread per step, so results
 // are bitwise identical for any thread count. The calling thread and T-1 workers (created once in
-// the constructor) repeatedly claim the next contiguous chunk of about n/(8T) envs, each from its
-// own segment of n/T envs first (so an env stays on one core's cache) and then from the others',
-// so a thread that the OS delays (a shared machine) leaves its share to the others instead of
-// stalling the step. Workers spin briefly and then sleep on an atomic wait, so an idle
-// pool costs no CPU.
+// the constructor) repeatedly claim the next contiguous chunk of envs, each from its own segment
+// of n/T envs first (so an env stays on one core's cache) and then from the others', so a thread
+// that the OS delays (a shared machine) leaves its share to the others instead of stalling the
+// step. Workers spin briefly and then sleep on an atomic wait, so an idle pool costs no CPU.
 //
 // Grain: a step whose work is too small to share (64 Pendulums take ~2 us; handing chunks to
 // another core costs about as much) runs on the calling thread alone. The time per environment
@@ -88,7 +87,6 @@ class VecEnv {
     final_observations_.setZero();
     actions_.setZero();
     threads_ = static_cast<int>(std::min<Index>(threads, n));
-    chunk_ = std::max<Index>(1, n / (8 * threads_));
     errors_.resize(static_cast<std::size_t>(threads_));
     claims_ = std::vector<Claim>(static_cast<std::size_t>(threads_));
     workers_.reserve(static_cast<std::size_t>(threads_ - 1));
@@ -144,14 +142,16 @@ class VecEnv {
     core::require(actions.rows() == act_dim && actions.cols() == size(),
                   "VecEnv::step: actions are ", actions.rows(), " x ", actions.cols(),
                   ", expected ", act_dim, " x ", size());
-    for (Index i = 0; i < size(); ++i)
-      for (Index k = 0; k < act_dim; ++k) {
-        const auto value = static_cast<double>(actions(k, i));
-        core::require(std::isfinite(value), "VecEnv::step: env ", i, " action[", k, "] = ", value,
-                      ", expected a finite value");
-        actions_(k, i) = value;
-      }
+    actions_ = actions.template cast<double>();
+    // One vectorised test on the calling thread (a serial share of every step); the element-wise
+    // search only to name the offending entry.
+    if (!actions_.allFinite())
+      for (Index i = 0; i < size(); ++i)
+        for (Index k = 0; k < act_dim; ++k)
+          core::require(std::isfinite(actions_(k, i)), "VecEnv::step: env ", i, " action[", k,
+                        "] = ", actions_(k, i), ", expected a finite value");
     run(Job::step);
+    if (ended_.load(std::memory_order_relaxed) == 0) return;
     for (Index i = 0; i < size(); ++i) {
       const auto u = static_cast<std::size_t>(i);
       if (!terminated_[u] && !truncated_[u]) continue;
@@ -222,6 +222,7 @@ class VecEnv {
 
   void run(Job job) {
     job_ = job;
+    ended_.store(0, std::memory_order_relaxed);
     const bool parallel = threads_ > 1 && (job == Job::reset || wants_pool());
     if (job == Job::step) last_step_parallel_ = parallel;
     if (!parallel) {
@@ -235,6 +236,10 @@ class VecEnv {
       rethrow_first_failure();
       return;
     }
+    min_chunk_ =
+        seconds_per_env_ > 0.0
+            ? std::max<Index>(1, static_cast<Index>(std::ceil(min_chunk_time / seconds_per_env_)))
+            : 1;
     const std::uint32_t generation = generation_.load(std::memory_order_relaxed) + 1;
     completed_.store(0, std::memory_order_relaxed);
     for (int k = 0; k < threads_; ++k)
@@ -288,17 +293,19 @@ class VecEnv {
 
   // Every env on the calling thread, with the pool's failure handling; returns the envs done.
   Index work_alone() {
+    Index ended = 0;
     for (Index i = 0; i < size(); ++i) {
       try {
         if (job_ == Job::reset)
           observations_.col(i) = start_episode(i);
         else
-          step_one(i);
+          ended += step_one(i) ? 1 : 0;
       } catch (...) {
         auto& failure = errors_.front();
         if (!failure.error) failure = {i, std::current_exception()};
       }
     }
+    ended_.store(ended, std::memory_order_relaxed);
     return size();
   }
 
@@ -320,9 +327,11 @@ class VecEnv {
 
   // Claims the next chunk [begin, end) of this generation: from the thread's own segment first,
   // so that an env is stepped by the same core step after step (its physics state stays in that
-  // core's cache), then from the others' (a delayed thread's share is taken over). False once the
-  // generation is done or over (a worker that woke up late must not take part in a later
-  // generation's chunks).
+  // core's cache), then from the others' (a delayed thread's share is taken over). A chunk is half
+  // of what is left of the segment (at least min_chunk_): few claims while the threads keep pace,
+  // single envs at the end so that neither waits long for the other. False once the generation
+  // is done or over (a worker that woke up late must not take part in a later generation's
+  // chunks).
   bool claim(int slot, std::uint32_t generation, Index& begin, Index& end) {
     for (int k = 0; k < threads_; ++k) {
       const int segment = (slot + k) % threads_;
@@ -333,7 +342,7 @@ class VecEnv {
         if (static_cast<std::uint32_t>(current >> 32) != generation) return false;
         begin = static_cast<Index>(current & 0xffffffffu);
         if (begin >= segment_end) break;
-        end = std::min(begin + chunk_, segment_end);
+        end = std::min(begin + std::max(min_chunk_, (segment_end - begin) / 2), segment_end);
         const std::uint64_t next =
             (std::uint64_t{generation} << 32) | static_cast<std::uint64_t>(end);
         if (counter.compare_exchange_weak(current, next, std::memory_order_relaxed)) return true;
@@ -347,12 +356,13 @@ class VecEnv {
   Index work(int slot, std::uint32_t generation) {
     Index begin = 0, end = 0, done = 0;
     while (claim(slot, generation, begin, end)) {
+      Index ended = 0;
       for (Index i = begin; i < end; ++i) {
         try {
           if (job_ == Job::reset)
             observations_.col(i) = start_episode(i);
           else
-            step_one(i);
+            ended += step_one(i) ? 1 : 0;
         } catch (...) {
           auto& failure = errors_[static_cast<std::size_t>(slot)];
           if (!failure.error) failure = {i, std::current_exception()};
@@ -361,6 +371,8 @@ class VecEnv {
       }
       const Index count = end - begin;
       done += count;
+      // Before the completion count, whose release publishes it to the caller.
+      if (ended > 0) ended_.fetch_add(ended, std::memory_order_relaxed);
       if (completed_.fetch_add(count, std::memory_order_acq_rel) + count == size())
         completed_.notify_one();
     }
@@ -372,7 +384,8 @@ class VecEnv {
     return envs_[u]->reset(episode_seeds_[u].next_u64());
   }
 
-  void step_one(Index i) {
+  // Returns whether env i's episode ended (and a new one started).
+  bool step_one(Index i) {
     const auto u = static_cast<std::size_t>(i);
     const typename E::Action action = actions_.col(i);
     auto result = envs_[u]->step(action);
@@ -385,9 +398,10 @@ class VecEnv {
     if (result.terminated || result.truncated) {
       final_observations_.col(i) = result.observation;
       observations_.col(i) = start_episode(i);
-    } else {
-      observations_.col(i) = result.observation;
+      return true;
     }
+    observations_.col(i) = result.observation;
+    return false;
   }
 
   void worker_loop(int slot) {
@@ -414,6 +428,8 @@ class VecEnv {
   // 2-thread step of 64 flying quadrotors took 75.6 us, with 200 us 71 us), short enough that a
   // pool left idle goes to sleep within a fraction of a millisecond.
   static constexpr std::chrono::microseconds spin_time{200};
+  // The least work worth a claim (a compare-and-swap on a line the other thread may hold).
+  static constexpr double min_chunk_time = 1e-6;  // s
 
   // Tells the CPU this is a spin-wait (x86 PAUSE), so that the loop yields execution resources.
   static void cpu_relax() {
@@ -441,7 +457,7 @@ class VecEnv {
   };
 
   int threads_ = 1;
-  Index chunk_ = 1;
+  Index min_chunk_ = 1;          // envs worth min_chunk_time, from the estimate
   double serial_below_ = 20e-6;  // s
   double seconds_per_env_ = 0.0;
   bool last_step_parallel_ = false;
@@ -455,6 +471,7 @@ class VecEnv {
   };
   std::vector<Claim> claims_;
   std::atomic<Index> completed_{0};  // envs of this generation done
+  std::atomic<Index> ended_{0};      // episodes that ended in the current step
   std::atomic<bool> stopping_{false};
   std::vector<std::thread> workers_;  // last member: started after, and joined before, the rest
 };
