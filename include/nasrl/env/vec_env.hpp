@@ -236,10 +236,11 @@ class VecEnv {
       rethrow_first_failure();
       return;
     }
-    min_chunk_ =
+    min_chunk_.store(
         seconds_per_env_ > 0.0
             ? std::max<Index>(1, static_cast<Index>(std::ceil(min_chunk_time / seconds_per_env_)))
-            : 1;
+            : 1,
+        std::memory_order_relaxed);  // published with the generation below
     const std::uint32_t generation = generation_.load(std::memory_order_relaxed) + 1;
     completed_.store(0, std::memory_order_relaxed);
     for (int k = 0; k < threads_; ++k)
@@ -333,6 +334,7 @@ class VecEnv {
   // is done or over (a worker that woke up late must not take part in a later generation's
   // chunks).
   bool claim(int slot, std::uint32_t generation, Index& begin, Index& end) {
+    const Index min_chunk = min_chunk_.load(std::memory_order_relaxed);
     for (int k = 0; k < threads_; ++k) {
       const int segment = (slot + k) % threads_;
       auto& counter = claims_[static_cast<std::size_t>(segment)].next;
@@ -342,7 +344,7 @@ class VecEnv {
         if (static_cast<std::uint32_t>(current >> 32) != generation) return false;
         begin = static_cast<Index>(current & 0xffffffffu);
         if (begin >= segment_end) break;
-        end = std::min(begin + std::max(min_chunk_, (segment_end - begin) / 2), segment_end);
+        end = std::min(begin + std::max(min_chunk, (segment_end - begin) / 2), segment_end);
         const std::uint64_t next =
             (std::uint64_t{generation} << 32) | static_cast<std::uint64_t>(end);
         if (counter.compare_exchange_weak(current, next, std::memory_order_relaxed)) return true;
@@ -457,7 +459,9 @@ class VecEnv {
   };
 
   int threads_ = 1;
-  Index min_chunk_ = 1;          // envs worth min_chunk_time, from the estimate
+  // Envs worth min_chunk_time, from the estimate. Atomic because a worker still finishing the
+  // previous generation may read it while the next is prepared (its claim then fails anyway).
+  std::atomic<Index> min_chunk_{1};
   double serial_below_ = 20e-6;  // s
   double seconds_per_env_ = 0.0;
   bool last_step_parallel_ = false;
