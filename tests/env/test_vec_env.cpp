@@ -5,6 +5,8 @@
 #include <nasrl/env/vec_env.hpp>
 #include <vector>
 
+#include "../support/refusing_env.hpp"
+
 using namespace nasrl;
 using env::Pendulum;
 using env::VecEnv;
@@ -39,24 +41,6 @@ Rollout rollout(Index n, int threads, int steps) {
   r.episodes = envs.take_finished_episodes();
   return r;
 }
-
-// Throws from step for actions above 0.7, to test propagation out of worker threads.
-class ThrowingEnv {
- public:
-  static constexpr int obs_dim = 1;
-  static constexpr int act_dim = 1;
-  using Observation = Vector<double, 1>;
-  using Action = Vector<double, 1>;
-  struct Info {};
-  struct Config {};
-  explicit ThrowingEnv(const Config&) {}
-  Observation reset(std::uint64_t) { return Observation::Zero(); }
-  env::Step<1, Info> step(const Action& action) {
-    core::require(action[0] <= 0.7, "ThrowingEnv: refused action ", action[0]);
-    return {};
-  }
-  [[nodiscard]] int max_episode_steps() const { return 10; }
-};
 
 }  // namespace
 
@@ -144,7 +128,7 @@ TEST_CASE("VecEnv rejects bad actions and bad sizes", "[env][vec_env]") {
 
 TEST_CASE("VecEnv propagates an exception thrown on a worker thread", "[env][vec_env]") {
   for (int threads : {1, 2, 3}) {
-    VecEnv<ThrowingEnv> envs(40, 1, threads);
+    VecEnv<RefusingEnv> envs(40, 1, threads);
     envs.reset();
     Matrix<double, 1, Dynamic> actions = Matrix<double, 1, Dynamic>::Zero(1, 40);
     actions(0, 37) = 0.9;

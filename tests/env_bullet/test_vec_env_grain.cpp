@@ -8,6 +8,8 @@
 #include <nasrl/env/pendulum.hpp>
 #include <nasrl/env/vec_env.hpp>
 
+#include "../support/refusing_env.hpp"
+
 #include <limits>
 #include <vector>
 
@@ -15,24 +17,6 @@ using namespace nasrl;
 using env::VecEnv;
 
 namespace {
-
-// Throws from step for actions above 0.7: failures on worker threads must reach the caller.
-class RefusingEnv {
- public:
-  static constexpr int obs_dim = 1;
-  static constexpr int act_dim = 1;
-  using Observation = Vector<double, 1>;
-  using Action = Vector<double, 1>;
-  struct Info {};
-  struct Config {};
-  explicit RefusingEnv(const Config&) {}
-  Observation reset(std::uint64_t) { return Observation::Zero(); }
-  env::Step<1, Info> step(const Action& action) {
-    core::require(action[0] <= 0.7, "RefusingEnv: refused action ", action[0]);
-    return {};
-  }
-  [[nodiscard]] int max_episode_steps() const { return 10; }
-};
 
 // Observations and rewards of `steps` steps of 64 Pendulums with alternating torques.
 std::vector<double> pendulum_rollout(int threads, double serial_below, int steps,

@@ -6,6 +6,8 @@
 #include <nasrl/rl/trainer.hpp>
 #include <vector>
 
+#include "../support/pendulum_return.hpp"
+
 using namespace nasrl;
 using nasrl::nn::darts::SupernetConfig;
 
@@ -29,25 +31,6 @@ std::vector<float> flatten(auto visit) {
   return values;
 }
 
-// Mean return of the deterministic (mean-action) policy over `episodes` fresh episodes.
-template <class P>
-double evaluate(P& policy, const rl::RunningNorm<3>& norm, int episodes, std::uint64_t seed) {
-  env::Pendulum pendulum;
-  double total = 0;
-  Batch<float, 3> x(3, 1);
-  for (int e = 0; e < episodes; ++e) {
-    auto obs = pendulum.reset(seed + static_cast<std::uint64_t>(e));
-    for (;;) {
-      norm.normalize(obs, x);
-      const auto& mean = policy.forward(x);
-      const auto step = pendulum.step(mean.col(0).template cast<double>());
-      total += step.reward;
-      obs = step.observation;
-      if (step.terminated || step.truncated) break;
-    }
-  }
-  return total / episodes;
-}
 }  // namespace
 
 TEST_CASE("one PPO update moves α by alpha_lr and θ by lr (Adam's first step is lr * sign(g))",
@@ -135,9 +118,9 @@ TEST_CASE(
                   make_actor({.input_size = 3, .num_cells = 1, .cell = {.width = 16}}, 1.0, 6),
                   envs, core::Rng(7));
   auto& policy = trainer.actor().policy(0);
-  const double before = evaluate(policy, trainer.obs_norm(), 10, 1000);
+  const double before = pendulum_mean_return(policy, trainer.obs_norm(), 10, 1000);
   trainer.train(200'000);
-  const double after = evaluate(policy, trainer.obs_norm(), 10, 1000);
+  const double after = pendulum_mean_return(policy, trainer.obs_norm(), 10, 1000);
   INFO("before " << before << ", after " << after << ", training return "
                  << trainer.last_stats().mean_episode_return);
   CHECK(before < -900);

@@ -2,29 +2,11 @@
 #include <nasrl/env/pendulum.hpp>
 #include <nasrl/rl/ppo.hpp>
 
+#include "../support/pendulum_return.hpp"
+
 using namespace nasrl;
 
 namespace {
-// Mean return of the deterministic (mean-action) policy over `episodes` fresh episodes.
-template <class Policy>
-double evaluate(Policy& policy, const rl::RunningNorm<3>& norm, int episodes, std::uint64_t seed) {
-  env::Pendulum pendulum;
-  double total = 0;
-  Batch<float, 3> x(3, 1);
-  for (int e = 0; e < episodes; ++e) {
-    auto obs = pendulum.reset(seed + static_cast<std::uint64_t>(e));
-    for (;;) {
-      norm.normalize(obs, x);
-      const auto& mean = policy.forward(x);
-      const auto step = pendulum.step(mean.col(0).template cast<double>());
-      total += step.reward;
-      obs = step.observation;
-      if (step.terminated || step.truncated) break;
-    }
-  }
-  return total / episodes;
-}
-
 rl::PpoConfig pendulum_config() {
   rl::PpoConfig config;
   config.num_envs = 16;
@@ -47,9 +29,9 @@ TEST_CASE("PPO learns Pendulum from random-policy level to better than -400", "[
   const rl::PpoConfig config = pendulum_config();
   env::VecEnv<env::Pendulum> envs(config.num_envs, 1, config.env_threads);
   rl::Ppo<env::Pendulum> ppo(config, envs, core::Rng{7});
-  const double before = evaluate(ppo.policy(), ppo.obs_norm(), 10, 1000);
+  const double before = pendulum_mean_return(ppo.policy(), ppo.obs_norm(), 10, 1000);
   ppo.train(300'000);
-  const double after = evaluate(ppo.policy(), ppo.obs_norm(), 10, 1000);
+  const double after = pendulum_mean_return(ppo.policy(), ppo.obs_norm(), 10, 1000);
   INFO("before " << before << ", after " << after << ", training return "
                  << ppo.last_stats().mean_episode_return);
   CHECK(before < -900);
