@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <map>
 #include <sstream>
 #include <string>
@@ -133,6 +134,14 @@ inline void add_ppo_config_options(CLI::App& app, nasrl::rl::PpoConfig& config) 
       app.add_option(names, value, help)->capture_default_str();
     }
   });
+}
+
+// The log and checkpoint go to `out` unless given on the command line (a --config JSON of an
+// earlier run names that run's files).
+inline void default_outputs_to(const CLI::App& app, const std::filesystem::path& out,
+                               nasrl::rl::PpoConfig& config) {
+  if (app.count("--csv-log") == 0) config.csv_log = (out / "train.csv").string();
+  if (app.count("--checkpoint") == 0) config.checkpoint = (out / "checkpoint.ckpt").string();
 }
 
 }  // namespace nasrl_examples

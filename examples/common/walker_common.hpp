@@ -3,6 +3,7 @@
 // evaluation (fell, distance walked), and gnuplot helpers.
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cstdlib>
 #include <filesystem>
@@ -38,6 +39,16 @@ inline void write_text(const std::filesystem::path& path, const std::string& tex
   std::ofstream out(path);
   nasrl::core::require(static_cast<bool>(out), "cannot write '", path.string(), "'");
   out << text;
+}
+
+// The walker settings of a run, beside its config.json.
+inline void write_walker_config(const std::filesystem::path& path,
+                                const nasrl::env::bullet::WalkerConfig& walker) {
+  write_text(path, nlohmann::json{{"terrain_roughness", walker.terrain_roughness},
+                                  {"physics_substeps", walker.physics_substeps},
+                                  {"max_episode_steps", walker.max_episode_steps}}
+                           .dump(2) +
+                       "\n");
 }
 
 // Draws a gnuplot script if gnuplot is installed; a missing or failing gnuplot is a note, not

@@ -67,10 +67,7 @@ int main(int argc, char** argv) {
   try {
     const fs::path out = out_dir;
     if (root) fs::create_directories(out);
-    // The log and checkpoint go to --out unless given on the command line (a --config JSON of an
-    // earlier run names that run's files).
-    if (app.count("--csv-log") == 0) config.csv_log = (out / "train.csv").string();
-    if (app.count("--checkpoint") == 0) config.checkpoint = (out / "checkpoint.ckpt").string();
+    nasrl_examples::default_outputs_to(app, out, config);
     if (root) rl::save_config(config, out / "config.json");
     env::bullet::QuadrotorConfig quad;
     if (scenario != "mix") {

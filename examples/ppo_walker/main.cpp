@@ -62,18 +62,9 @@ int main(int argc, char** argv) {
   try {
     const fs::path out = out_dir;
     if (root) fs::create_directories(out);
-    // The log and checkpoint go to --out unless given on the command line (a --config JSON of an
-    // earlier run names that run's files).
-    if (app.count("--csv-log") == 0) config.csv_log = (out / "train.csv").string();
-    if (app.count("--checkpoint") == 0) config.checkpoint = (out / "checkpoint.ckpt").string();
+    nasrl_examples::default_outputs_to(app, out, config);
     if (root) rl::save_config(config, out / "config.json");
-    if (root)
-      nasrl_examples::write_text(out / "walker.json",
-                                 nlohmann::json{{"terrain_roughness", walker.terrain_roughness},
-                                                {"physics_substeps", walker.physics_substeps},
-                                                {"max_episode_steps", walker.max_episode_steps}}
-                                         .dump(2) +
-                                     "\n");
+    if (root) nasrl_examples::write_walker_config(out / "walker.json", walker);
 
     env::VecEnv<Walker> envs(config.num_envs, core::rank_seed(config.seed, comm.rank()),
                              config.env_threads, walker);
