@@ -155,6 +155,37 @@ void BM_GhnOptimizerStep(benchmark::State& state) {
   state.counters["params"] = static_cast<double>(core::num_params(ghn));
 }
 
+// The memory floor of that step on this machine: the same arrays (value, gradient, two moments,
+// as many floats as the GHN has) passed over once per chunk with almost no arithmetic. range(0) =
+// 1: with the gradient (read and zeroed, what the dense step moves: 4 arrays read, 4 written);
+// 0: without it (3 read, 3 written, the least any exact dense Adam step can move).
+void BM_OptimizerTrafficFloor(benchmark::State& state) {
+  const bool with_grad = state.range(0) != 0;
+  const Index n = core::num_params(shared_ghn());
+  Eigen::ArrayXf value = Eigen::ArrayXf::Constant(n, 1.0f), grad = Eigen::ArrayXf::Zero(n),
+                 m = Eigen::ArrayXf::Zero(n), v = Eigen::ArrayXf::Zero(n);
+  constexpr Index chunk = 1024;
+  for (auto _ : state) {
+    for (Index begin = 0; begin < n; begin += chunk) {
+      const Index k = std::min(chunk, n - begin);
+      if (with_grad) {
+        m.segment(begin, k) = 0.9f * m.segment(begin, k) + grad.segment(begin, k);
+        v.segment(begin, k) = 0.99f * v.segment(begin, k) + grad.segment(begin, k);
+        grad.segment(begin, k).setZero();
+      } else {
+        m.segment(begin, k) *= 0.9f;
+        v.segment(begin, k) *= 0.99f;
+      }
+      value.segment(begin, k) -= 1e-3f * (m.segment(begin, k) + v.segment(begin, k));
+    }
+    benchmark::DoNotOptimize(value.data());
+  }
+  const double arrays = with_grad ? 8 : 6;
+  state.counters["bytes_per_s"] = benchmark::Counter(
+      arrays * static_cast<double>(n) * sizeof(float),
+      benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1024);
+}
+
 // Into policies constructed once (the evaluation loop's case); threads = range(0).
 void BM_EstimateAll(benchmark::State& state) {
   const Ghn& ghn = shared_ghn();
@@ -193,6 +224,11 @@ BENCHMARK_TEMPLATE(BM_EstimateBackward, true)
 BENCHMARK(BM_MetaBatch)->ArgName("batched")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ApplyFactored)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GhnOptimizerStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OptimizerTrafficFloor)
+    ->ArgName("with_grad")
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_EstimateAll)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_EstimateAllAllocating)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
