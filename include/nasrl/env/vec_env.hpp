@@ -30,6 +30,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -142,15 +143,21 @@ class VecEnv {
     core::require(actions.rows() == act_dim && actions.cols() == size(),
                   "VecEnv::step: actions are ", actions.rows(), " x ", actions.cols(),
                   ", expected ", act_dim, " x ", size());
-    actions_ = actions.template cast<double>();
+    action_data_ = contiguous_actions(actions);
+    if (action_data_ == nullptr) {
+      actions_ = actions.template cast<double>();
+      action_data_ = actions_.data();
+    }
+    const Eigen::Map<const Actions> checked(action_data_, act_dim, size());
     // One vectorised test on the calling thread (a serial share of every step); the element-wise
     // search only to name the offending entry.
-    if (!actions_.allFinite())
+    if (!checked.allFinite())
       for (Index i = 0; i < size(); ++i)
         for (Index k = 0; k < act_dim; ++k)
-          core::require(std::isfinite(actions_(k, i)), "VecEnv::step: env ", i, " action[", k,
-                        "] = ", actions_(k, i), ", expected a finite value");
+          core::require(std::isfinite(checked(k, i)), "VecEnv::step: env ", i, " action[", k,
+                        "] = ", checked(k, i), ", expected a finite value");
     run(Job::step);
+    action_data_ = nullptr;
     if (ended_.load(std::memory_order_relaxed) == 0) return;
     for (Index i = 0; i < size(); ++i) {
       const auto u = static_cast<std::size_t>(i);
@@ -219,6 +226,21 @@ class VecEnv {
 
  private:
   enum class Job { reset, step };
+
+  // The caller's storage when it already holds doubles laid out as an act_dim x n column-major
+  // matrix: the workers then read it in place. A copy would make the calling thread write, and the
+  // other cores fetch, every action line twice per step (for 1024 Pendulums about as long as the
+  // step's serial share).
+  template <class Derived>
+  static const double* contiguous_actions(const Eigen::MatrixBase<Derived>& actions) {
+    if constexpr (std::is_same_v<typename Derived::Scalar, double> &&
+                  (Derived::Flags & Eigen::DirectAccessBit) != 0) {
+      const Derived& direct = actions.derived();
+      if (direct.colStride() == act_dim && (act_dim == 1 || direct.rowStride() == 1))
+        return direct.data();
+    }
+    return nullptr;
+  }
 
   void run(Job job) {
     job_ = job;
@@ -389,7 +411,8 @@ class VecEnv {
   // Returns whether env i's episode ended (and a new one started).
   bool step_one(Index i) {
     const auto u = static_cast<std::size_t>(i);
-    const typename E::Action action = actions_.col(i);
+    const typename E::Action action =
+        Eigen::Map<const typename E::Action>(action_data_ + i * Index{act_dim});
     auto result = envs_[u]->step(action);
     rewards_[i] = result.reward;
     terminated_[u] = result.terminated ? 1 : 0;
@@ -444,7 +467,8 @@ class VecEnv {
   std::vector<core::Rng> episode_seeds_;
   Observations observations_;
   Observations final_observations_;
-  Actions actions_;
+  Actions actions_;                      // a copy of step()'s actions when they are not doubles
+  const double* action_data_ = nullptr;  // this step's actions, act_dim x n column-major
   Eigen::VectorXd rewards_;
   std::vector<char> terminated_;
   std::vector<char> truncated_;

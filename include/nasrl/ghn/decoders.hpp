@@ -72,8 +72,18 @@ class WeightDecoder {
     Nodes input_grad;
     Vector<Scalar> row;
     Vector<Scalar> full;
-    std::vector<Index> group_first;         // backward_block: first layer index of group m
-    std::vector<std::size_t> record_start;  // backward_block(..., factored): where each record is
+    // backward_block: every layer of the batch in (m, l) order, the ones that use the current
+    // tile row (indices into layers) and their normalised gradients of that row (one column each).
+    struct Layer {
+      const Scalar* features = nullptr;  // d2
+      Scalar* feature_grad = nullptr;    // d2
+      Index rows = 0;                    // tile rows used
+      Index cols = 0;                    // tile columns used
+      std::size_t record = 0;            // where its factored record starts
+    };
+    std::vector<Layer> layers;
+    std::vector<std::size_t> active;
+    Matrix<Scalar> tile_rows;
   };
 
   explicit WeightDecoder(core::Rng& rng) {
@@ -180,54 +190,52 @@ class WeightDecoder {
   void backward_block(std::size_t groups, FeaturesOf&& features_of, GradOf&& grad_of,
                       FeatureGradOf&& feature_grad_of, GradWorkspace& g,
                       std::vector<Scalar>* factored = nullptr) {
-    g.row.resize(tile);
-    Index max_rows = 0;
-    g.group_first.resize(groups + 1);
-    g.group_first[0] = 0;
+    Index max_rows = 0, layers = 0;
     for (std::size_t m = 0; m < groups; ++m) {
       feature_grad_of(m).setZero();
-      const Index layers = features_of(m).cols();
-      g.group_first[m + 1] = g.group_first[m] + layers;
-      for (Index l = 0; l < layers; ++l)
+      layers += features_of(m).cols();
+      for (Index l = 0; l < features_of(m).cols(); ++l)
         max_rows = std::max(max_rows, within_tile(grad_of(m, l).rows()));
     }
-    if (factored != nullptr) {
-      g.record_start.resize(static_cast<std::size_t>(g.group_first[groups]));
-      for (std::size_t m = 0; m < groups; ++m)
-        for (Index l = 0; l < features_of(m).cols(); ++l) {
-          const Index rows = within_tile(grad_of(m, l).rows());
-          const Index cols = within_tile(grad_of(m, l).cols());
-          const auto start = factored->size();
-          g.record_start[static_cast<std::size_t>(g.group_first[m] + l)] = start;
-          factored->resize(start + static_cast<std::size_t>(2 + d2 + rows * cols));
-          (*factored)[start] = static_cast<Scalar>(rows);
-          (*factored)[start + 1] = static_cast<Scalar>(cols);
-          Eigen::Map<Vector<Scalar>>(factored->data() + start + 2, d2) = features_of(m).col(l);
-        }
-    }
-    for (Index r = 0; r < max_rows; ++r)
-      for (std::size_t m = 0; m < groups; ++m) {
-        const auto& features = features_of(m);
-        auto feature_grad = feature_grad_of(m);
-        for (Index l = 0; l < features.cols(); ++l) {
-          const auto& grad = grad_of(m, l);
-          if (r >= within_tile(grad.rows())) continue;
-          const Index cols = within_tile(grad.cols());
-          detail::gather_tile_row(grad, r, tile, cols, g.row);
-          auto row = g.row.head(cols);
-          row *= normaliser(grad.cols());
-          if (factored != nullptr) {
-            const std::size_t start =
-                g.record_start[static_cast<std::size_t>(g.group_first[m] + l)];
-            Eigen::Map<Vector<Scalar>>(factored->data() + start + 2 + d2 + r * cols, cols) = row;
-          } else {
-            out_weight.grad.middleCols(r * tile, cols).noalias() +=
-                features.col(l) * row.transpose();
-            out_bias.grad.col(0).segment(r * tile, cols) += row;
-          }
-          feature_grad.col(l).noalias() += out_weight.value.middleCols(r * tile, cols) * row;
-        }
+    g.layers.resize(static_cast<std::size_t>(layers));
+    g.active.resize(static_cast<std::size_t>(layers));
+    if (g.tile_rows.cols() < layers) g.tile_rows.resize(tile, layers);
+    std::size_t k = 0;
+    for (std::size_t m = 0; m < groups; ++m) {
+      const auto& features = features_of(m);
+      auto feature_grad = feature_grad_of(m);
+      for (Index l = 0; l < features.cols(); ++l, ++k) {
+        const auto& grad = grad_of(m, l);
+        auto& layer = g.layers[k];
+        layer = {features.col(l).data(), feature_grad.col(l).data(), within_tile(grad.rows()),
+                 within_tile(grad.cols()), 0};
+        if (factored == nullptr) continue;
+        layer.record = factored->size();
+        factored->resize(layer.record + static_cast<std::size_t>(2 + d2 + layer.rows * layer.cols));
+        (*factored)[layer.record] = static_cast<Scalar>(layer.rows);
+        (*factored)[layer.record + 1] = static_cast<Scalar>(layer.cols);
+        Eigen::Map<Vector<Scalar>>(factored->data() + layer.record + 2, d2) = features.col(l);
       }
+    }
+    for (Index r = 0; r < max_rows; ++r) {
+      // The normalised gradient of tile row r of every layer that uses it, one column each.
+      Index active = 0;
+      k = 0;
+      for (std::size_t m = 0; m < groups; ++m)
+        for (Index l = 0; l < features_of(m).cols(); ++l, ++k) {
+          const auto& layer = g.layers[k];
+          if (r >= layer.rows) continue;
+          const auto& grad = grad_of(m, l);
+          auto row = g.tile_rows.col(active).head(layer.cols);
+          detail::gather_tile_row(grad, r, tile, layer.cols, row);
+          row *= normaliser(grad.cols());
+          if (factored != nullptr)
+            Eigen::Map<Vector<Scalar>>(factored->data() + layer.record + 2 + d2 + r * layer.cols,
+                                       layer.cols) = row;
+          g.active[static_cast<std::size_t>(active++)] = k;
+        }
+      accumulate_tile_row(r, g, active, factored == nullptr);
+    }
   }
 
   // Accumulates `scale` times the last Linear's gradients recorded by backward_block(...,
@@ -316,6 +324,39 @@ class WeightDecoder {
   core::Param<Scalar, Dynamic, 1> out_bias;  // tile*tile
 
  private:
+  // One pass over the decoder columns of tile row r for the layers g.active[0:active] (their
+  // row gradients in g.tile_rows): a column's weight gradient is loaded once and updated by every
+  // layer in turn (with_weights), and every layer's feature gradient gets the column's weights
+  // times its entry. A rank-1 update and a matrix-vector product per layer instead would read the
+  // row's d2 x T block (128 KiB by default, from L2) twice per layer. Per output the sums run
+  // over the layers in (m, l) order, as apply_factored's do.
+  void accumulate_tile_row(Index r, GradWorkspace& g, Index active, bool with_weights) {
+    using Column = Matrix<Scalar, d2, 1>;
+    Index width = 0;
+    for (Index a = 0; a < active; ++a)
+      width = std::max(width, g.layers[g.active[static_cast<std::size_t>(a)]].cols);
+    Column weight_grad;
+    for (Index j = 0; j < width; ++j) {
+      const Index column = r * tile + j;
+      const Eigen::Map<const Column> weights(out_weight.value.col(column).data());
+      Scalar bias_grad = out_bias.grad(column, 0);
+      if (with_weights) weight_grad = out_weight.grad.col(column);
+      for (Index a = 0; a < active; ++a) {
+        const auto& layer = g.layers[g.active[static_cast<std::size_t>(a)]];
+        if (j >= layer.cols) continue;
+        const Scalar x = g.tile_rows(j, a);
+        if (with_weights) {
+          weight_grad += x * Eigen::Map<const Column>(layer.features);
+          bias_grad += x;
+        }
+        Eigen::Map<Column>(layer.feature_grad) += x * weights;
+      }
+      if (!with_weights) continue;
+      out_weight.grad.col(column) = weight_grad;
+      out_bias.grad(column, 0) = bias_grad;
+    }
+  }
+
   template <class Self, class F>
   static void visit_all(Self& self, F& f) {
     f(self.weight1);
