@@ -7,6 +7,16 @@ option(NASRL_BUILD_EXAMPLES "Build the example programs" ${PROJECT_IS_TOP_LEVEL}
 option(NASRL_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(NASRL_CHECK_HEADERS "Compile every public header alone (part of the tests)" ${PROJECT_IS_TOP_LEVEL})
 option(NASRL_NATIVE "Compile examples and benchmarks with -march=native" ON)
+option(NASRL_CCACHE "Compile through ccache when it is installed" ON)
+
+# ccache only helps rebuilds of unchanged sources (a warm cache); the build-time figures in
+# benchmarks/README are taken with an empty cache or NASRL_CCACHE=OFF.
+if(NASRL_CCACHE AND PROJECT_IS_TOP_LEVEL AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(NASRL_CCACHE_PROGRAM ccache)
+  if(NASRL_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${NASRL_CCACHE_PROGRAM})
+  endif()
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

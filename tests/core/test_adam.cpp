@@ -8,7 +8,7 @@ using nasrl::core::Param;
 
 namespace {
 struct TwoParams {
-  Param<double, 2, 1> a;
+  Param<double, nasrl::Dynamic, 1> a{2, 1};
   Param<double> b{1, 1};
   template <class F>
   void visit_params(F&& f) {
@@ -17,7 +17,7 @@ struct TwoParams {
   }
 };
 struct OneParam {
-  Param<double, 1, 1> p;
+  Param<double, nasrl::Dynamic, 1> p{1, 1};
   template <class F>
   void visit_params(F&& f) {
     f(p);

@@ -9,9 +9,9 @@ using nasrl::core::AdamConfig;
 using nasrl::core::Param;
 
 namespace {
-// A fixed-shape tensor and a large dynamic one (several pooled chunks of 2^18 entries).
+// A small tensor and a large one (several pooled chunks of 2^18 entries).
 struct Model {
-  Param<float, 3, 2> small;
+  Param<float> small{3, 2};
   Param<float> large{600'000, 1};
   template <class F>
   void visit_params(F&& f) {

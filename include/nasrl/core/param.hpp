@@ -4,6 +4,7 @@
 // optimisers, gradient clipping and checkpoints are written once against that visitor.
 
 #include <concepts>
+#include <type_traits>
 #include <utility>
 
 #include "nasrl/core/error.hpp"
@@ -11,10 +12,17 @@
 
 namespace nasrl::core {
 
+// Param<Scalar> is a matrix, Param<Scalar, Dynamic, 1> a column vector; shapes are run-time
+// values (Param(rows, cols), or resize). Every parameter of one scalar type therefore has one of
+// two types, so optimisers, clipping and checkpoints are instantiated twice per scalar type, not
+// once per layer shape.
 template <class Scalar, int Rows = Dynamic, int Cols = Dynamic>
 struct Param {
+  static_assert(Rows == Dynamic && (Cols == Dynamic || Cols == 1),
+                "Param: shapes are run-time values (Param(rows, cols)); only Cols = 1, a column "
+                "vector, is a compile-time choice");
   using scalar_type = Scalar;
-  using MatrixType = Matrix<Scalar, Rows, Cols>;
+  using MatrixType = std::conditional_t<Cols == 1, Vector<Scalar>, Matrix<Scalar>>;
 
   MatrixType value;
   MatrixType grad;
@@ -24,17 +32,14 @@ struct Param {
   // Configuration, not state: checkpoints do not store it.
   double learning_rate_scale = 1.0;
 
-  Param() {
-    if constexpr (Rows != Dynamic && Cols != Dynamic) resize(Rows, Cols);
-  }
+  Param() = default;
   Param(Index rows, Index cols) { resize(rows, cols); }
 
   void resize(Index rows, Index cols) {
     require(rows >= 0 && cols >= 0, "Param::resize: shape ", rows, "x", cols,
             " is negative, expected non-negative sizes");
-    require((Rows == Dynamic || rows == Rows) && (Cols == Dynamic || cols == Cols),
-            "Param::resize: shape ", rows, "x", cols, " does not match the compile-time shape ",
-            Rows, "x", Cols);
+    require(Cols == Dynamic || cols == Cols, "Param::resize: shape ", rows, "x", cols,
+            ", expected a column vector (", Cols, " column)");
     value.setZero(rows, cols);
     grad.setZero(rows, cols);
     adam_m.setZero(rows, cols);

@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "nasrl/core/error.hpp"
@@ -162,7 +163,7 @@ ExportReport export_c_header(const nn::DynamicMlp<Scalar, nn::Relu>& policy,
       << "#define " << macro << "_OBS_CLIP "
       << detail::float_literal(static_cast<float>(obs_norm.clip())) << "\n\n";
 
-  const Vector<double, Dim> inv_std =
+  const Vector<double> inv_std =
       (obs_norm.variance().array() + detail::running_norm_epsilon).rsqrt().matrix();
   detail::write_array(out, name + "_obs_mean[" + obs_macro + "]", obs_norm.mean(),
                       "observation mean");

@@ -60,8 +60,10 @@ class VecEnv {
   static constexpr int act_dim = E::act_dim;
   using Info = typename E::Info;
   using Config = typename E::Config;
-  using Observations = Matrix<double, obs_dim, Dynamic>;
-  using Actions = Matrix<double, act_dim, Dynamic>;
+  // obs_dim x n and act_dim x n, stored with dynamic sizes so that every env type shares the
+  // trainer's and evaluator's Eigen kernels.
+  using Observations = Matrix<double>;
+  using Actions = Matrix<double>;
 
   VecEnv(Index n, std::uint64_t seed, int threads, Config config = {})
       : observations_(obs_dim, n),
@@ -320,7 +322,7 @@ class VecEnv {
     for (Index i = 0; i < size(); ++i) {
       try {
         if (job_ == Job::reset)
-          observations_.col(i) = start_episode(i);
+          observation_column(observations_, i) = start_episode(i);
         else
           ended += step_one(i) ? 1 : 0;
       } catch (...) {
@@ -384,7 +386,7 @@ class VecEnv {
       for (Index i = begin; i < end; ++i) {
         try {
           if (job_ == Job::reset)
-            observations_.col(i) = start_episode(i);
+            observation_column(observations_, i) = start_episode(i);
           else
             ended += step_one(i) ? 1 : 0;
         } catch (...) {
@@ -401,6 +403,12 @@ class VecEnv {
         completed_.notify_one();
     }
     return done;
+  }
+
+  // Column i as the env's fixed-size observation type: one exact copy, where assigning to a
+  // dynamic column would go through packet loops of the wrong length (and GCC's -Warray-bounds).
+  static Eigen::Map<typename E::Observation> observation_column(Observations& m, Index i) {
+    return Eigen::Map<typename E::Observation>(m.col(i).data());
   }
 
   typename E::Observation start_episode(Index i) {
@@ -421,11 +429,11 @@ class VecEnv {
     episode_return_[u] += result.reward;
     ++episode_length_[u];
     if (result.terminated || result.truncated) {
-      final_observations_.col(i) = result.observation;
-      observations_.col(i) = start_episode(i);
+      observation_column(final_observations_, i) = result.observation;
+      observation_column(observations_, i) = start_episode(i);
       return true;
     }
-    observations_.col(i) = result.observation;
+    observation_column(observations_, i) = result.observation;
     return false;
   }
 

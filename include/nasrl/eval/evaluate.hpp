@@ -163,30 +163,22 @@ class ForwardPool {
   std::vector<std::thread> workers_;  // last member: started after, and joined before, the rest
 };
 
-}  // namespace detail
+template <class Info>
+using MetricsFunction = std::function<std::map<std::string, double>(const std::vector<Info>&)>;
 
-// policy_of_index(i), i in [0, count), returns the policy (by value or reference; it is copied
-// once): anything with forward(batch) -> action means, input_size(), output_size() and
-// visit_params, as nn::DynamicMlp (rows are named by hidden_widths() when the policy has it).
-// Observations are normalised with obs_norm before the forward pass.
-//
-// metrics_of, if given, is called once per finished episode with the infos of each of its steps,
-// std::vector<E::Info> in step order, and returns named numbers (say mean distance to the goal
-// over the last 5 s, 1 if the episode crashed); a row's metrics are their means over the
-// episodes that report them.
-template <env::Env E, class PolicyOfIndex, int NormDim, class MetricsOf = NoMetrics>
-ResultTable evaluate_all(PolicyOfIndex&& policy_of_index, std::size_t count, env::VecEnv<E>& envs,
-                         const rl::RunningNorm<NormDim>& obs_norm, const EvalOptions& options = {},
-                         MetricsOf metrics_of = {}) {
-  using Policy = std::remove_cvref_t<std::invoke_result_t<PolicyOfIndex&, std::size_t>>;
+// evaluate_all's body, with the policy source and the metrics hook behind std::function: one
+// instantiation per environment and policy type, whatever lambdas the callers pass. An empty
+// metrics_of keeps no per-step infos.
+template <env::Env E, class Policy, int NormDim>
+ResultTable evaluate_all_erased(const std::function<Policy(std::size_t)>& policy_of_index,
+                                std::size_t count, env::VecEnv<E>& envs,
+                                const rl::RunningNorm<NormDim>& obs_norm,
+                                const EvalOptions& options,
+                                const MetricsFunction<typename E::Info>& metrics_of) {
   using Scalar = typename Policy::scalar_type;
   using Info = typename E::Info;
   using Metrics = std::map<std::string, double>;
-  constexpr bool with_metrics = !std::is_same_v<MetricsOf, NoMetrics>;
-  if constexpr (with_metrics)
-    static_assert(std::is_invocable_r_v<Metrics, MetricsOf&, const std::vector<Info>&>,
-                  "metrics_of must map the per-step infos of an episode to "
-                  "std::map<std::string, double>");
+  const bool with_metrics = static_cast<bool>(metrics_of);
   constexpr int obs_dim = E::obs_dim;
   constexpr int act_dim = E::act_dim;
 
@@ -220,9 +212,9 @@ ResultTable evaluate_all(PolicyOfIndex&& policy_of_index, std::size_t count, env
 
   const Index policies_per_wave = n / episodes;
   const Index used = policies_per_wave * episodes;
-  Matrix<double, obs_dim, Dynamic> observations(obs_dim, used);
+  Matrix<double> observations(obs_dim, used);
   Batch<Scalar, obs_dim> normalised(obs_dim, used);
-  Matrix<double, act_dim, Dynamic> actions = Matrix<double, act_dim, Dynamic>::Zero(act_dim, n);
+  Matrix<double> actions = Matrix<double>::Zero(act_dim, n);
   std::vector<char> running(static_cast<std::size_t>(used), 0);
   std::vector<double> episode_return(static_cast<std::size_t>(used), 0.0);
   std::vector<core::Rng> noise(static_cast<std::size_t>(used), noise_root);
@@ -277,20 +269,20 @@ ResultTable evaluate_all(PolicyOfIndex&& policy_of_index, std::size_t count, env
       row.params = core::num_params(policy);
       row.episodes = options.episodes;
       returns[index].assign(static_cast<std::size_t>(episodes), 0.0);
-      if constexpr (with_metrics)
-        episode_metrics[index].assign(static_cast<std::size_t>(episodes), {});
+      if (with_metrics) episode_metrics[index].assign(static_cast<std::size_t>(episodes), {});
     }
     const Index active_columns = static_cast<Index>(wave) * episodes;
     for (Index j = 0; j < active_columns; ++j) {
       const auto u = static_cast<std::size_t>(j);
       const Index episode = j % episodes;
-      observations.col(j) = envs.env(j).reset(start_seeds[static_cast<std::size_t>(episode)]);
+      Eigen::Map<typename E::Observation>(observations.col(j).data()) =
+          envs.env(j).reset(start_seeds[static_cast<std::size_t>(episode)]);
       running[u] = 1;
       episode_return[u] = 0.0;
       noise[u] = noise_root.split((first + static_cast<std::size_t>(j / episodes)) *
                                       static_cast<std::size_t>(episodes) +
                                   static_cast<std::size_t>(episode));
-      if constexpr (with_metrics) step_infos[u].clear();
+      if (with_metrics) step_infos[u].clear();
     }
     actions.setZero();  // idle environments get a zero action
     Index still_running = active_columns;
@@ -304,13 +296,13 @@ ResultTable evaluate_all(PolicyOfIndex&& policy_of_index, std::size_t count, env
         const auto u = static_cast<std::size_t>(j);
         if (!running[u]) continue;
         episode_return[u] += rewards[j];
-        if constexpr (with_metrics) step_infos[u].push_back(envs.infos()[u]);
+        if (with_metrics) step_infos[u].push_back(envs.infos()[u]);
         if (!envs.terminated()[u] && !envs.truncated()[u]) continue;
         const std::size_t index = first + static_cast<std::size_t>(j / episodes);
         const auto episode = static_cast<std::size_t>(j % episodes);
         returns[index][episode] = episode_return[u];
-        if constexpr (with_metrics)
-          episode_metrics[index][episode] = std::invoke(metrics_of, std::as_const(step_infos[u]));
+        if (with_metrics)
+          episode_metrics[index][episode] = metrics_of(std::as_const(step_infos[u]));
         running[u] = 0;
         --still_running;
       }
@@ -330,7 +322,7 @@ ResultTable evaluate_all(PolicyOfIndex&& policy_of_index, std::size_t count, env
     for (double value : returns[index])
       squares += (value - row.mean_return) * (value - row.mean_return);
     row.std_return = std::sqrt(squares / static_cast<double>(episodes));
-    if constexpr (with_metrics) {
+    if (with_metrics) {
       std::map<std::string, std::pair<double, int>> totals;
       for (const auto& metrics : episode_metrics[index])
         for (const auto& [name, value] : metrics) {
@@ -341,6 +333,34 @@ ResultTable evaluate_all(PolicyOfIndex&& policy_of_index, std::size_t count, env
     }
   }
   return table;
+}
+}  // namespace detail
+
+// policy_of_index(i), i in [0, count), returns the policy (by value or reference; it is copied
+// once): anything with forward(batch) -> action means, input_size(), output_size() and
+// visit_params, as nn::DynamicMlp (rows are named by hidden_widths() when the policy has it).
+// Observations are normalised with obs_norm before the forward pass.
+//
+// metrics_of, if given, is called once per finished episode with the infos of each of its steps,
+// std::vector<E::Info> in step order, and returns named numbers (say mean distance to the goal
+// over the last 5 s, 1 if the episode crashed); a row's metrics are their means over the
+// episodes that report them.
+template <env::Env E, class PolicyOfIndex, int NormDim, class MetricsOf = NoMetrics>
+ResultTable evaluate_all(PolicyOfIndex&& policy_of_index, std::size_t count, env::VecEnv<E>& envs,
+                         const rl::RunningNorm<NormDim>& obs_norm, const EvalOptions& options = {},
+                         MetricsOf metrics_of = {}) {
+  using Policy = std::remove_cvref_t<std::invoke_result_t<PolicyOfIndex&, std::size_t>>;
+  detail::MetricsFunction<typename E::Info> metrics;
+  if constexpr (!std::is_same_v<MetricsOf, NoMetrics>) {
+    static_assert(std::is_invocable_r_v<std::map<std::string, double>, MetricsOf&,
+                                        const std::vector<typename E::Info>&>,
+                  "metrics_of must map the per-step infos of an episode to "
+                  "std::map<std::string, double>");
+    metrics = std::move(metrics_of);
+  }
+  return detail::evaluate_all_erased<E, Policy, NormDim>(
+      [&policy_of_index](std::size_t i) -> Policy { return policy_of_index(i); }, count, envs,
+      obs_norm, options, metrics);
 }
 
 // One fixed policy (a PPO baseline) evaluated exactly as evaluate_all evaluates the policies of a

@@ -57,18 +57,20 @@ class WeightDecoder {
   static constexpr int d1 = Config.decoder_hidden;
   static constexpr int d2 = Config.decoder_features;
   static constexpr Index tile = Config.max_tile;
-  using Nodes = Matrix<Scalar, hid, Dynamic>;
-  using Features = Matrix<Scalar, d2, Dynamic>;
+  // Dynamic storage (sizes from Config at run time): every GhnConfig shares one set of Eigen
+  // kernels; only the hot per-column loops keep compile-time sizes.
+  using Nodes = Matrix<Scalar>;
+  using Features = Matrix<Scalar>;
 
   struct Workspace {
-    Matrix<Scalar, d1, Dynamic> hidden;  // after the first ReLU, one column per weight node
-    Features features;                   // after the second ReLU
-    Vector<Scalar> row;                  // one tile row (decode_full)
-    Vector<Scalar> full;                 // decode_full only
+    Matrix<Scalar> hidden;  // after the first ReLU, one column per weight node
+    Features features;      // after the second ReLU
+    Vector<Scalar> row;     // one tile row (decode_full)
+    Vector<Scalar> full;    // decode_full only
   };
   struct GradWorkspace {
     Features feature_grad;
-    Matrix<Scalar, d1, Dynamic> hidden_grad;
+    Matrix<Scalar> hidden_grad;
     Nodes input_grad;
     Vector<Scalar> row;
     Vector<Scalar> full;
@@ -152,7 +154,7 @@ class WeightDecoder {
   // GraphHyperNetwork::estimate_all for all layers of one block shape.
   template <class Features, class Out>
   void decode_tile_column(Index c, Index rows, const Features& z, Out& out) const {
-    const Eigen::Map<const Matrix<Scalar, d2, Dynamic>, 0, Eigen::OuterStride<>> lhs(
+    const Eigen::Map<const Matrix<Scalar>, 0, Eigen::OuterStride<>> lhs(
         out_weight.value.data() + c * d2, d2, rows, Eigen::OuterStride<>(tile * d2));
     const Eigen::Map<const Vector<Scalar>, 0, Eigen::InnerStride<>> bias(
         out_bias.value.data() + c, rows, Eigen::InnerStride<>(tile));
@@ -316,10 +318,10 @@ class WeightDecoder {
     visit_all(*this, f);
   }
 
-  core::Param<Scalar, d1, hid> weight1;
-  core::Param<Scalar, d1, 1> bias1;
+  core::Param<Scalar> weight1{d1, hid};
+  core::Param<Scalar, Dynamic, 1> bias1{d1, 1};
   core::Param<Scalar> weight2;  // d2 x d1
-  core::Param<Scalar, d2, 1> bias2;
+  core::Param<Scalar, Dynamic, 1> bias2{d2, 1};
   core::Param<Scalar> out_weight;            // d2 x tile*tile, transposed (see the header comment)
   core::Param<Scalar, Dynamic, 1> out_bias;  // tile*tile
 
@@ -374,15 +376,15 @@ class BiasDecoder {
   static constexpr int hid = Config.hidden;
   static constexpr int db = Config.bias_hidden;
   static constexpr Index tile = Config.max_tile;
-  using Nodes = Matrix<Scalar, hid, Dynamic>;
+  using Nodes = Matrix<Scalar>;
 
   struct Workspace {
-    Matrix<Scalar, db, Dynamic> hidden;  // after the ReLU, one column per bias node
-    Matrix<Scalar> values;               // tile x nodes: tanh outputs, first min(out, tile) rows
-    Vector<Scalar> full;                 // decode_full only
+    Matrix<Scalar> hidden;  // after the ReLU, one column per bias node
+    Matrix<Scalar> values;  // tile x nodes: tanh outputs, first min(out, tile) rows
+    Vector<Scalar> full;    // decode_full only
   };
   struct GradWorkspace {
-    Matrix<Scalar, db, Dynamic> hidden_grad;
+    Matrix<Scalar> hidden_grad;
     Nodes input_grad;
     Vector<Scalar> row;
   };
@@ -457,8 +459,8 @@ class BiasDecoder {
     visit_all(*this, f);
   }
 
-  core::Param<Scalar, db, hid> weight1;
-  core::Param<Scalar, db, 1> bias1;
+  core::Param<Scalar> weight1{db, hid};
+  core::Param<Scalar, Dynamic, 1> bias1{db, 1};
   core::Param<Scalar> out_weight;            // db x 2*tile, transposed
   core::Param<Scalar, Dynamic, 1> out_bias;  // 2*tile
 

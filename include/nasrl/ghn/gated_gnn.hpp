@@ -30,8 +30,9 @@ class GatedGnn {
 
  public:
   using scalar_type = Scalar;
-  using State = Vector<Scalar, Hid>;
-  using States = Matrix<Scalar, Hid, Dynamic>;
+  // Dynamic storage: every GhnConfig shares one set of Eigen kernels.
+  using State = Vector<Scalar>;
+  using States = Matrix<Scalar>;
   using Gru = nn::GRUCell<Scalar, Hid, Hid>;
   using Norm = nn::LayerNorm<Scalar, Hid>;
 
@@ -127,12 +128,12 @@ class GatedGnn {
     visit_all(*this, f);
   }
 
-  core::Param<Scalar, Hid, 1> embed_weight;
-  core::Param<Scalar, Hid, 1> embed_bias;
-  core::Param<Scalar, Hid, Hid> message_weight1;
-  core::Param<Scalar, Hid, 1> message_bias1;
-  core::Param<Scalar, Hid, Hid> message_weight2;
-  core::Param<Scalar, Hid, 1> message_bias2;
+  core::Param<Scalar, Dynamic, 1> embed_weight{Hid, 1};
+  core::Param<Scalar, Dynamic, 1> embed_bias{Hid, 1};
+  core::Param<Scalar> message_weight1{Hid, Hid};
+  core::Param<Scalar, Dynamic, 1> message_bias1{Hid, 1};
+  core::Param<Scalar> message_weight2{Hid, Hid};
+  core::Param<Scalar, Dynamic, 1> message_bias2{Hid, 1};
   Gru gru;
   Norm norm;
 

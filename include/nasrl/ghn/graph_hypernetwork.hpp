@@ -53,7 +53,7 @@ class GraphHyperNetwork {
   using Gnn = GatedGnn<Scalar, Config.hidden, Config.rounds>;
   using Weights = WeightDecoder<Scalar, Config>;
   using Biases = BiasDecoder<Scalar, Config>;
-  using Nodes = Matrix<Scalar, Config.hidden, Dynamic>;
+  using Nodes = Matrix<Scalar>;
 
   // The forward state of one architecture's estimate; reuse it across calls and give each thread
   // its own. Its sizes depend only on the depth, so reusing it for architectures of one depth
@@ -259,8 +259,7 @@ class GraphHyperNetwork {
                   "GraphHyperNetwork::estimate_all: ", policies.size(), " policies for a space of ",
                   space.size(), " architectures, expected one each");
     const BlockGroups groups = group_layers(space, policies);
-    Matrix<Scalar, Config.decoder_features, Dynamic> features(
-        Config.decoder_features, static_cast<Index>(groups.refs.size()));
+    Matrix<Scalar> features(Config.decoder_features, static_cast<Index>(groups.refs.size()));
     std::vector<EstimateCache> caches(static_cast<std::size_t>(threads));
     parallel_for(space.size(), threads, [&](std::size_t i, std::size_t thread) {
       EstimateCache& cache = caches[thread];
@@ -500,7 +499,7 @@ class GraphHyperNetwork {
   Biases bias_decoder_;
   std::vector<BackwardScratch> scratch_;
   typename Weights::GradWorkspace batch_scratch_;  // backward_batch's weight decoder pass
-  Matrix<Scalar, Config.decoder_features, Dynamic> batch_feature_grad_;
+  Matrix<Scalar> batch_feature_grad_;
   std::vector<Index> batch_first_;  // backward_batch: first feature-gradient column of each
 };
 

@@ -19,7 +19,7 @@ class Dense {
   using InputBatch = Batch<Scalar, In>;
   using OutputBatch = Batch<Scalar, Out>;
 
-  Dense() requires(In != Dynamic && Out != Dynamic) = default;
+  Dense() requires(In != Dynamic && Out != Dynamic) : Dense(In, Out) {}
 
   Dense(Index inputs, Index outputs) {
     core::require(inputs > 0 && outputs > 0, "Dense: shape ", inputs, " -> ", outputs,
@@ -85,8 +85,8 @@ class Dense {
 
   [[nodiscard]] const OutputBatch& output() const { return output_; }
 
-  core::Param<Scalar, Out, In> weight;
-  core::Param<Scalar, Out, 1> bias;
+  core::Param<Scalar> weight;
+  core::Param<Scalar, Dynamic, 1> bias;
 
  private:
   // dz = dL/d(pre-activation), with direct memory access.

@@ -165,10 +165,10 @@ class GRUCell {
     f(bias_hh);
   }
 
-  core::Param<Scalar, gate_dim, In> weight_ih;
-  core::Param<Scalar, gate_dim, Hid> weight_hh;
-  core::Param<Scalar, gate_dim, 1> bias_ih;
-  core::Param<Scalar, gate_dim, 1> bias_hh;
+  core::Param<Scalar> weight_ih;
+  core::Param<Scalar> weight_hh;
+  core::Param<Scalar, Dynamic, 1> bias_ih;
+  core::Param<Scalar, Dynamic, 1> bias_hh;
 
  private:
   Workspace workspace_;

@@ -109,8 +109,8 @@ class LayerNorm {
     f(bias);
   }
 
-  core::Param<Scalar, Dim, 1> gain;
-  core::Param<Scalar, Dim, 1> bias;
+  core::Param<Scalar, Dynamic, 1> gain;
+  core::Param<Scalar, Dynamic, 1> bias;
 
  private:
   Workspace workspace_;

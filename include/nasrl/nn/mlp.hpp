@@ -18,8 +18,11 @@ template <class Scalar, class Act, std::size_t... I, int... Widths>
 struct MlpLayers<Scalar, Act, std::index_sequence<I...>, Widths...> {
   static constexpr std::array<int, sizeof...(Widths)> widths{Widths...};
   static constexpr std::size_t count = sizeof...(I);
-  using type = std::tuple<Dense<Scalar, widths[I], widths[I + 1],
-                                std::conditional_t<I + 1 == count, Identity, Act>>...>;
+  // Layers with run-time sizes: every Mlp and DynamicMlp of one scalar type and activation
+  // shares one instantiation of the layer code, whatever its widths.
+  using type = std::tuple<
+      Dense<Scalar, Dynamic, Dynamic, std::conditional_t<I + 1 == count, Identity, Act>>...>;
+  static type make() { return type(std::tuple_element_t<I, type>(widths[I], widths[I + 1])...); }
 };
 }  // namespace detail
 
@@ -27,9 +30,9 @@ template <class Scalar, class Act, int... Widths>
 class Mlp {
   static_assert(sizeof...(Widths) >= 2, "Mlp needs at least an input and an output width");
   static_assert(((Widths > 0) && ...), "Mlp widths must be positive compile-time sizes");
-  using Layers =
-      typename detail::MlpLayers<Scalar, Act, std::make_index_sequence<sizeof...(Widths) - 1>,
-                                 Widths...>::type;
+  using LayerList =
+      detail::MlpLayers<Scalar, Act, std::make_index_sequence<sizeof...(Widths) - 1>, Widths...>;
+  using Layers = typename LayerList::type;
 
  public:
   using scalar_type = Scalar;
@@ -98,7 +101,7 @@ class Mlp {
     (std::make_index_sequence<num_layers>{});
   }
 
-  Layers layers_;
+  Layers layers_ = LayerList::make();
 };
 
 }  // namespace nasrl::nn

@@ -15,6 +15,8 @@
 
 namespace nasrl::rl {
 
+// Dim (when not Dynamic) fixes the size at construction; the storage is dynamic so that every
+// observation size shares one set of Eigen kernels.
 template <int Dim = Dynamic>
 class RunningNorm {
  public:
@@ -30,9 +32,9 @@ class RunningNorm {
   [[nodiscard]] Index size() const { return mean_.size(); }
   [[nodiscard]] double count() const { return count_; }
   [[nodiscard]] double clip() const { return clip_; }
-  [[nodiscard]] const Vector<double, Dim>& mean() const { return mean_; }
-  [[nodiscard]] Vector<double, Dim> variance() const {
-    return count_ > 0 ? Vector<double, Dim>(m2_ / count_) : Vector<double, Dim>::Ones(size());
+  [[nodiscard]] const Vector<double>& mean() const { return mean_; }
+  [[nodiscard]] Vector<double> variance() const {
+    return count_ > 0 ? Vector<double>(m2_ / count_) : Vector<double>::Ones(size());
   }
 
   // Adds the columns of `batch` (size x B) to the statistics.
@@ -42,8 +44,8 @@ class RunningNorm {
                   " rows, expected ", size());
     if (batch.cols() == 0) return;
     const auto n = static_cast<double>(batch.cols());
-    const Vector<double, Dim> batch_mean = batch.template cast<double>().rowwise().mean();
-    const Vector<double, Dim> batch_m2 =
+    const Vector<double> batch_mean = batch.template cast<double>().rowwise().mean();
+    const Vector<double> batch_m2 =
         (batch.template cast<double>().colwise() - batch_mean).rowwise().squaredNorm();
     merge(batch_mean, batch_m2, n);
   }
@@ -62,8 +64,8 @@ class RunningNorm {
     mine_.assign(static_cast<std::size_t>(stride), 0.0);
     all_.resize(static_cast<std::size_t>(stride * comm.size()));
     if (batch.cols() > 0) {
-      const Vector<double, Dim> batch_mean = batch.template cast<double>().rowwise().mean();
-      const Vector<double, Dim> batch_m2 =
+      const Vector<double> batch_mean = batch.template cast<double>().rowwise().mean();
+      const Vector<double> batch_m2 =
           (batch.template cast<double>().colwise() - batch_mean).rowwise().squaredNorm();
       mine_[0] = static_cast<double>(batch.cols());
       std::copy(batch_mean.data(), batch_mean.data() + size(), mine_.begin() + 1);
@@ -72,8 +74,8 @@ class RunningNorm {
     comm.allgather(mine_, all_);
     for (int r = 0; r < comm.size(); ++r) {
       const double* part = all_.data() + r * stride;
-      merge(Eigen::Map<const Vector<double, Dim>>(part + 1, size()),
-            Eigen::Map<const Vector<double, Dim>>(part + 1 + size(), size()), part[0]);
+      merge(Eigen::Map<const Vector<double>>(part + 1, size()),
+            Eigen::Map<const Vector<double>>(part + 1 + size(), size()), part[0]);
     }
   }
 
@@ -96,8 +98,8 @@ class RunningNorm {
     count_ = base.count_;
     for (int r = 0; r < comm.size(); ++r) {
       const double* part = all_.data() + r * stride;
-      merge(Eigen::Map<const Vector<double, Dim>>(part + 1, size()),
-            Eigen::Map<const Vector<double, Dim>>(part + 1 + size(), size()), part[0]);
+      merge(Eigen::Map<const Vector<double>>(part + 1, size()),
+            Eigen::Map<const Vector<double>>(part + 1 + size(), size()), part[0]);
     }
   }
 
@@ -109,14 +111,13 @@ class RunningNorm {
   }
 
   // Combines statistics gathered elsewhere (another batch, another rank).
-  void merge(const Vector<double, Dim>& other_mean, const Vector<double, Dim>& other_m2,
-             double other_count) {
+  void merge(const Vector<double>& other_mean, const Vector<double>& other_m2, double other_count) {
     core::require(other_mean.size() == size() && other_m2.size() == size(),
                   "RunningNorm::merge: statistics of size ", other_mean.size(), ", expected ",
                   size());
     if (other_count <= 0) return;
     const double total = count_ + other_count;
-    const Vector<double, Dim> delta = other_mean - mean_;
+    const Vector<double> delta = other_mean - mean_;
     mean_ += delta * (other_count / total);
     m2_ += other_m2 + delta.cwiseAbs2() * (count_ * other_count / total);
     count_ = total;
@@ -130,7 +131,7 @@ class RunningNorm {
     core::require(batch.rows() == size(), "RunningNorm::normalize: batch has ", batch.rows(),
                   " rows, expected ", size());
     using S = typename OutDerived::Scalar;
-    const Vector<double, Dim> inv_std = (variance().array() + epsilon_).rsqrt().matrix();
+    const Vector<double> inv_std = (variance().array() + epsilon_).rsqrt().matrix();
     for (Index j = 0; j < batch.cols(); ++j)
       for (Index i = 0; i < batch.rows(); ++i) {
         const double z = (static_cast<double>(batch(i, j)) - mean_[i]) * inv_std[i];
@@ -138,7 +139,7 @@ class RunningNorm {
       }
   }
 
-  [[nodiscard]] const Vector<double, Dim>& m2() const { return m2_; }
+  [[nodiscard]] const Vector<double>& m2() const { return m2_; }
 
   void save(core::CheckpointWriter& writer, const std::string& prefix) const {
     writer.add_matrix(prefix + "/mean", mean_);
@@ -154,8 +155,8 @@ class RunningNorm {
   }
 
  private:
-  Vector<double, Dim> mean_;
-  Vector<double, Dim> m2_;
+  Vector<double> mean_;
+  Vector<double> m2_;
   double count_ = 0.0;
   double clip_;
   double epsilon_;

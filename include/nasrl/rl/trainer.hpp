@@ -26,6 +26,7 @@
 #include <numeric>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "nasrl/core/adam.hpp"
@@ -366,7 +367,7 @@ class Trainer {
   }
 
   // Normalised observation (and architecture features) of every env into `out`.
-  void make_inputs(const Matrix<double, obs_dim, Dynamic>& raw, Batch<Scalar, critic_in>& out) {
+  void make_inputs(const Matrix<double>& raw, Batch<Scalar, critic_in>& out) {
     auto top = out.template topRows<obs_dim>();
     if (config_.normalize_observations)
       obs_norm_.normalize(raw, top);
@@ -686,7 +687,7 @@ class Trainer {
   Batch<Scalar, critic_in> inputs_;
   Batch<Scalar, act_dim> actions_;
   Eigen::MatrixXd log_probs_, values_, rewards_, next_values_, ends_, advantages_, returns_;
-  Matrix<double, obs_dim, Dynamic> current_obs_;
+  Matrix<double> current_obs_;
   Batch<Scalar, critic_in> step_inputs_;
   Batch<Scalar, critic_in> bootstrap_inputs_;
   Batch<Scalar, act_dim> noise_;

@@ -47,6 +47,7 @@
 #include <cstring>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "nasrl/core/checkpoint.hpp"

@@ -94,7 +94,7 @@ class AttentionDense {
   static constexpr int out_dim = Out;
   using InputBatch = Batch<Scalar, In>;
   using OutputBatch = Batch<Scalar, Out>;
-  using WeightMatrix = Matrix<Scalar, Out, In>;
+  using WeightMatrix = Matrix<Scalar>;
 
   explicit AttentionDense(Attention attention = {}) requires(In != Dynamic && Out != Dynamic)
       : AttentionDense(In, Out, attention) {}
@@ -185,9 +185,9 @@ class AttentionDense {
 
   [[nodiscard]] const OutputBatch& output() const { return output_; }
 
-  core::Param<Scalar, Out, In> weight;
-  core::Param<Scalar, Out, In> attention_logits;  // A_w
-  core::Param<Scalar, Out, 1> bias;
+  core::Param<Scalar> weight;
+  core::Param<Scalar> attention_logits;  // A_w
+  core::Param<Scalar, Dynamic, 1> bias;
 
  private:
   Attention attention_transform_;

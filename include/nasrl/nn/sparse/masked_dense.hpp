@@ -99,8 +99,8 @@ class MaskedDense {
 
   [[nodiscard]] const OutputBatch& output() const { return output_; }
 
-  core::Param<Scalar, Out, In> weight;
-  core::Param<Scalar, Out, 1> bias;
+  core::Param<Scalar> weight;
+  core::Param<Scalar, Dynamic, 1> bias;
 
  private:
   WeightMatrix mask_;
