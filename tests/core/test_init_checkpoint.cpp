@@ -1,9 +1,12 @@
+#include <Eigen/QR>
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
 #include <nasrl/core/checkpoint.hpp>
 #include <nasrl/core/init.hpp>
+#include <utility>
 
+using nasrl::Index;
 using nasrl::Matrix;
 using nasrl::core::Rng;
 
@@ -15,6 +18,21 @@ TEST_CASE("orthogonal init gives orthonormal columns (tall) or rows (wide), scal
   nasrl::core::init_orthogonal(wide, rng, 2.0);
   REQUIRE((tall.transpose() * tall - Matrix<double>::Identity(18, 18)).norm() < 1e-10);
   REQUIRE((wide * wide.transpose() - 4.0 * Matrix<double>::Identity(4, 4)).norm() < 1e-10);
+}
+
+TEST_CASE("orthogonal init's Q is the QR factor whose R has a positive diagonal", "[init]") {
+  // The reference (PyTorch's orthogonal_): Householder QR, columns flipped where R(j, j) < 0.
+  for (const auto& [rows, cols] : {std::pair<Index, Index>{40, 12}, {64, 64}, {256, 3}}) {
+    Rng rng{3};
+    Matrix<double> a(rows, cols);
+    for (Index k = 0; k < a.size(); ++k) a.data()[k] = rng.normal();
+    const Eigen::HouseholderQR<Matrix<double>> qr(a);
+    Matrix<double> expected = qr.householderQ() * Matrix<double>::Identity(rows, cols);
+    for (Index j = 0; j < cols; ++j)
+      if (qr.matrixQR()(j, j) < 0) expected.col(j) = -expected.col(j);
+    INFO(rows << "x" << cols);
+    REQUIRE((nasrl::core::orthonormal_columns(a) - expected).norm() < 1e-10);
+  }
 }
 
 TEST_CASE("fan-in uniform stays inside 1/sqrt(fan_in)", "[init]") {

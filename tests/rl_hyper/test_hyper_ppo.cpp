@@ -81,6 +81,9 @@ TEST_CASE("VSD updates only the sampled architectures' log-stds", "[hyperppo]") 
 
 TEST_CASE("HyperPPO learns Pendulum across architectures", "[hyperppo][slow]") {
   const auto space = arch::SearchSpace::mlp({4, 8, 16, 32, 64}, 2);  // 30 architectures
+  // A decoder tile as wide as the space's widest layer: nothing is tiled, and the GHN has ~0.55 M
+  // parameters instead of the default's 8.5 M (whose dense Adam step dominated this test).
+  constexpr ghn::GhnConfig ghn_config{.max_tile = 64};
   rl::PpoConfig config;
   config.num_envs = 32;
   config.rollout_steps = 64;
@@ -93,7 +96,7 @@ TEST_CASE("HyperPPO learns Pendulum across architectures", "[hyperppo][slow]") {
   config.value_clip = 0.0;
   config.progress = false;
   env::VecEnv<env::Pendulum> envs(config.num_envs, 11, 1);
-  rl::HyperPpo<env::Pendulum, 2> trainer(config, space, envs, core::Rng{5});
+  rl::HyperPpo<env::Pendulum, 2, float, ghn_config> trainer(config, space, envs, core::Rng{5});
 
   core::Rng pick{99};
   std::vector<std::size_t> evaluated(space.size());

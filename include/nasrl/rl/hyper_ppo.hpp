@@ -18,10 +18,10 @@
 
 namespace nasrl::rl {
 
-template <class Scalar, int MaxDepth = 4>
+template <class Scalar, int MaxDepth = 4, ghn::GhnConfig Config = ghn::GhnConfig{}>
 class GhnActor {
  public:
-  using Ghn = ghn::GraphHyperNetwork<Scalar>;
+  using Ghn = ghn::GraphHyperNetwork<Scalar, Config>;
   using Policy = nn::DynamicMlp<Scalar, nn::Relu>;
   using Cache = typename Ghn::EstimateCache;
   static constexpr bool per_architecture_std = true;  // may use VSD
@@ -136,26 +136,27 @@ class GhnActor {
   std::vector<int> gathered_counts_;
 };
 
-// The search space must outlive the trainer.
-template <env::Env E, int MaxDepth = 4, class Scalar = float>
-class HyperPpo : public Trainer<E, GhnActor<Scalar, MaxDepth>, Scalar> {
-  using Base = Trainer<E, GhnActor<Scalar, MaxDepth>, Scalar>;
+// The search space must outlive the trainer. Config sizes the GHN (the HyperPPO reference's by
+// default); a max_tile at the space's largest width avoids tiling with a far smaller decoder.
+template <env::Env E, int MaxDepth = 4, class Scalar = float,
+          ghn::GhnConfig Config = ghn::GhnConfig{}>
+class HyperPpo : public Trainer<E, GhnActor<Scalar, MaxDepth, Config>, Scalar> {
+  using Actor = GhnActor<Scalar, MaxDepth, Config>;
+  using Base = Trainer<E, Actor, Scalar>;
 
  public:
   HyperPpo(const PpoConfig& config, const arch::SearchSpace& space, env::VecEnv<E>& envs,
            core::Rng rng)
       : Base(config, make_actor(config, space, rng), envs, rng.split(1), space.size()) {}
 
-  typename GhnActor<Scalar, MaxDepth>::Ghn& ghn() { return this->actor().ghn(); }
-  const typename GhnActor<Scalar, MaxDepth>::Ghn& ghn() const { return this->actor().ghn(); }
+  typename Actor::Ghn& ghn() { return this->actor().ghn(); }
+  const typename Actor::Ghn& ghn() const { return this->actor().ghn(); }
   [[nodiscard]] const arch::SearchSpace& space() const { return this->actor().space(); }
 
  private:
-  static GhnActor<Scalar, MaxDepth> make_actor(const PpoConfig& config,
-                                               const arch::SearchSpace& space, core::Rng& rng) {
-    return GhnActor<Scalar, MaxDepth>(space, E::obs_dim, E::act_dim,
-                                      static_cast<std::size_t>(config.meta_batch), config.sampler,
-                                      rng);
+  static Actor make_actor(const PpoConfig& config, const arch::SearchSpace& space, core::Rng& rng) {
+    return Actor(space, E::obs_dim, E::act_dim, static_cast<std::size_t>(config.meta_batch),
+                 config.sampler, rng);
   }
 };
 

@@ -239,7 +239,8 @@ class DiscreteCell {
   template <std::size_t... J>
   static OpVariant make_op(std::size_t op, Index width, std::index_sequence<J...>) {
     std::optional<OpVariant> result;
-    ((op == J ? (result.emplace(std::in_place_index<J>, width), true) : false) || ...);
+    static_cast<void>(
+        ((op == J ? (result.emplace(std::in_place_index<J>, width), true) : false) || ...));
     core::require(result.has_value(), "DiscreteCell: op index ", op, ", expected 0..",
                   Set::size - 1);
     return std::move(*result);
@@ -440,9 +441,10 @@ template <class S, int I, class Set>
       const auto& mixed = cell.edge(Index(node), choice.from);
       std::optional<typename Result::OpVariant> op;
       [&]<std::size_t... J>(std::index_sequence<J...>) {
-        ((choice.op == J ? (op.emplace(std::in_place_index<J>, std::get<J>(mixed.ops())), true)
-                         : false) ||
-         ...);
+        static_cast<void>(
+            ((choice.op == J ? (op.emplace(std::in_place_index<J>, std::get<J>(mixed.ops())), true)
+                             : false) ||
+             ...));
       }
       (std::make_index_sequence<Set::size>{});
       nodes[node].push_back({choice.from, std::move(*op)});
