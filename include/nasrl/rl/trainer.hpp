@@ -368,7 +368,7 @@ class Trainer {
 
   // Normalised observation (and architecture features) of every env into `out`.
   void make_inputs(const Matrix<double>& raw, Batch<Scalar, critic_in>& out) {
-    auto top = out.template topRows<obs_dim>();
+    auto top = out.topRows(obs_dim);
     if (config_.normalize_observations)
       obs_norm_.normalize(raw, top);
     else
@@ -376,8 +376,8 @@ class Trainer {
     if constexpr (Actor::critic_feature_dim > 0)
       for (std::size_t m = 0; m < groups_; ++m)
         for (Index i = 0; i < chunk_; ++i)
-          actor_.critic_features(m, out.template bottomRows<Actor::critic_feature_dim>().col(
-                                        static_cast<Index>(m) * chunk_ + i));
+          actor_.critic_features(
+              m, out.bottomRows(Actor::critic_feature_dim).col(static_cast<Index>(m) * chunk_ + i));
   }
 
   void collect() {
@@ -415,8 +415,8 @@ class Trainer {
         noise_.data()[k] = static_cast<Scalar>(rng_.normal());
       for (std::size_t m = 0; m < groups_; ++m) {
         const Index begin = static_cast<Index>(m) * chunk_;
-        const auto& mean = actor_.policy(m).forward(
-            step_inputs_.template topRows<obs_dim>().middleCols(begin, chunk_));
+        const auto& mean =
+            actor_.policy(m).forward(step_inputs_.topRows(obs_dim).middleCols(begin, chunk_));
         const auto& log_std = log_std_.of(actor_.architecture_id(m)).value;
         for (Index i = 0; i < chunk_; ++i) {
           auto action = actions_.col(offset + begin + i);
@@ -574,7 +574,7 @@ class Trainer {
     GroupWork& work = group_[m];
     const Index begin = static_cast<Index>(m) * slice_;
     auto& policy = actor_.policy(m);
-    work.mean = policy.forward(mb_inputs_.template topRows<obs_dim>().middleCols(begin, slice_));
+    work.mean = policy.forward(mb_inputs_.topRows(obs_dim).middleCols(begin, slice_));
     work.actions = mb_actions_.middleCols(begin, slice_);
     work.d_log_std.setZero(act_dim);
     work.stats = ppo_policy_loss(
