@@ -32,7 +32,7 @@ namespace {
 struct LossInputs {
   Batch<double> mean, actions;
   Eigen::VectorXd log_std, old_log_prob, advantages, old_values, returns;
-  Matrix<double, 1, Dynamic> values;
+  Batch<double, 1> values;
 };
 
 LossInputs random_inputs(core::Rng& rng, Index act, Index batch) {
@@ -60,7 +60,7 @@ LossInputs random_inputs(core::Rng& rng, Index act, Index batch) {
 double total_loss(const rl::PpoLossConfig& config, const LossInputs& in) {
   Batch<double> d_mean;
   Eigen::VectorXd d_log_std = Eigen::VectorXd::Zero(in.log_std.size());
-  Matrix<double, 1, Dynamic> d_values;
+  Batch<double, 1> d_values;
   const auto b = static_cast<double>(in.mean.cols());
   const auto stats = rl::ppo_policy_loss(config, in.mean, in.actions, in.log_std, in.old_log_prob,
                                          in.advantages, b, d_mean, d_log_std);
@@ -79,7 +79,7 @@ TEMPLATE_TEST_CASE_SIG("ppo loss gradients match finite differences", "[ppo_loss
   LossInputs in = random_inputs(rng, 3, 40);
   Batch<double> d_mean;
   Eigen::VectorXd d_log_std = Eigen::VectorXd::Zero(3);
-  Matrix<double, 1, Dynamic> d_values;
+  Batch<double, 1> d_values;
   rl::ppo_policy_loss(config, in.mean, in.actions, in.log_std, in.old_log_prob, in.advantages, 40.0,
                       d_mean, d_log_std);
   rl::ppo_value_loss(config, in.values, in.old_values, in.returns, 40.0, d_values);

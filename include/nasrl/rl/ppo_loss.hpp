@@ -108,9 +108,9 @@ PpoLossStats ppo_policy_loss(const PpoLossConfig& config, const Batch<Scalar>& m
 // 0.5 * mean(max((v - R)^2, (v_old + clip(v - v_old, +-c) - R)^2)), times value_coef in the
 // gradient: writes d(value_coef * value_loss)/d(values) into d_values (1 x B).
 template <class Scalar, class OldValues, class Returns>
-double ppo_value_loss(const PpoLossConfig& config, const Matrix<Scalar, 1, Dynamic>& values,
+double ppo_value_loss(const PpoLossConfig& config, const Batch<Scalar, 1>& values,
                       const OldValues& old_values, const Returns& returns, double denominator,
-                      Matrix<Scalar, 1, Dynamic>& d_values) {
+                      Batch<Scalar, 1>& d_values) {
   const Index batch = values.cols();
   core::require(old_values.size() == batch && returns.size() == batch, "ppo_value_loss: ", batch,
                 " values but ", old_values.size(), " old values and ", returns.size(), " returns");

@@ -704,8 +704,8 @@ class Trainer {
   };
   std::vector<GroupWork> group_;
   Eigen::VectorXd mb_old_log_probs_, mb_advantages_, mb_returns_, mb_old_values_;
-  Matrix<Scalar, 1, Dynamic> mb_values_;
-  Matrix<Scalar, 1, Dynamic> d_values_;
+  Batch<Scalar, 1> mb_values_;  // the critic's output, a 1 x minibatch batch
+  Batch<Scalar, 1> d_values_;
 
   long iteration_ = 0;
   long env_steps_ = 0;
