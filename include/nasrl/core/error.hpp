@@ -34,7 +34,6 @@ class MessagePart {
   template <std::unsigned_integral T>
   MessagePart(T value) : kind_(Kind::unsigned_integer), unsigned_(value) {}
   MessagePart(double value) : kind_(Kind::floating), floating_(value) {}
-  MessagePart(float value) : kind_(Kind::single), single_(value) {}
   // Anything else streamable: formatted only if the message is built (the part refers to the
   // caller's value, which outlives the full expression of the require() or fail() call).
   template <class T>
@@ -56,8 +55,6 @@ class MessagePart {
         return out << part.unsigned_;
       case Kind::floating:
         return out << part.floating_;
-      case Kind::single:
-        return out << part.single_;
       case Kind::other:
         part.format_other_(out, part.other_);
         return out;
@@ -66,14 +63,13 @@ class MessagePart {
   }
 
  private:
-  enum class Kind { text, character, signed_integer, unsigned_integer, floating, single, other };
+  enum class Kind { text, character, signed_integer, unsigned_integer, floating, other };
   Kind kind_;
   std::string_view text_;
   char character_ = 0;
   long long signed_ = 0;
   unsigned long long unsigned_ = 0;
   double floating_ = 0;
-  float single_ = 0;
   const void* other_ = nullptr;
   void (*format_other_)(std::ostream&, const void*) = nullptr;
 };

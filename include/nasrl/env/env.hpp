@@ -57,4 +57,12 @@ Vector<double, ActDim> checked_clipped_action(const Vector<double, ActDim>& acti
   return action.cwiseMax(-1.0).cwiseMin(1.0);
 }
 
+// Column i of an obs_dim x n batch of observations (stored with dynamic sizes) as E's fixed-size
+// observation: one exact copy, where assigning a fixed vector to a dynamic column would run packet
+// loops of the wrong length (and trip GCC's -Warray-bounds under AVX-512).
+template <class E>
+Eigen::Map<typename E::Observation> observation_column(Matrix<double>& observations, Index i) {
+  return Eigen::Map<typename E::Observation>(observations.col(i).data());
+}
+
 }  // namespace nasrl::env

@@ -322,7 +322,7 @@ class VecEnv {
     for (Index i = 0; i < size(); ++i) {
       try {
         if (job_ == Job::reset)
-          observation_column(observations_, i) = start_episode(i);
+          observation_column<E>(observations_, i) = start_episode(i);
         else
           ended += step_one(i) ? 1 : 0;
       } catch (...) {
@@ -386,7 +386,7 @@ class VecEnv {
       for (Index i = begin; i < end; ++i) {
         try {
           if (job_ == Job::reset)
-            observation_column(observations_, i) = start_episode(i);
+            observation_column<E>(observations_, i) = start_episode(i);
           else
             ended += step_one(i) ? 1 : 0;
         } catch (...) {
@@ -403,12 +403,6 @@ class VecEnv {
         completed_.notify_one();
     }
     return done;
-  }
-
-  // Column i as the env's fixed-size observation type: one exact copy, where assigning to a
-  // dynamic column would go through packet loops of the wrong length (and GCC's -Warray-bounds).
-  static Eigen::Map<typename E::Observation> observation_column(Observations& m, Index i) {
-    return Eigen::Map<typename E::Observation>(m.col(i).data());
   }
 
   typename E::Observation start_episode(Index i) {
@@ -429,11 +423,11 @@ class VecEnv {
     episode_return_[u] += result.reward;
     ++episode_length_[u];
     if (result.terminated || result.truncated) {
-      observation_column(final_observations_, i) = result.observation;
-      observation_column(observations_, i) = start_episode(i);
+      observation_column<E>(final_observations_, i) = result.observation;
+      observation_column<E>(observations_, i) = start_episode(i);
       return true;
     }
-    observation_column(observations_, i) = result.observation;
+    observation_column<E>(observations_, i) = result.observation;
     return false;
   }
 

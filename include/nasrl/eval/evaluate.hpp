@@ -275,7 +275,7 @@ ResultTable evaluate_all_erased(const std::function<Policy(std::size_t)>& policy
     for (Index j = 0; j < active_columns; ++j) {
       const auto u = static_cast<std::size_t>(j);
       const Index episode = j % episodes;
-      Eigen::Map<typename E::Observation>(observations.col(j).data()) =
+      env::observation_column<E>(observations, j) =
           envs.env(j).reset(start_seeds[static_cast<std::size_t>(episode)]);
       running[u] = 1;
       episode_return[u] = 0.0;
