@@ -6,9 +6,13 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <filesystem>
+#include <fstream>
 #include <ostream>
 #include <vector>
 
+#include "nasrl/core/communicator.hpp"
+#include "nasrl/eval/distributed.hpp"
 #include "nasrl/eval/selection.hpp"
 #include "nasrl/eval/table.hpp"
 
@@ -32,7 +36,8 @@ inline nlohmann::json row_json(const nasrl::eval::ArchitectureResult& row) {
   nlohmann::json json{{"arch", row.arch},
                       {"params", row.params},
                       {"mean_return", row.mean_return},
-                      {"std_return", row.std_return}};
+                      {"std_return", row.std_return},
+                      {"episodes", row.episodes}};
   for (const auto& [name, value] : row.metrics) json[name] = value;
   return json;
 }
@@ -47,6 +52,34 @@ inline void write_probe_row(std::ostream& curve, long env_steps,
   curve << env_steps << ',' << picks.max.mean_return << ',' << picks.max.params << ','
         << picks.at(90).mean_return << ',' << picks.at(90).params << ',' << picks.at(80).mean_return
         << ',' << picks.at(80).params << std::endl;
+}
+
+// trainer.train(steps) while curve_path collects the probe set's picks (one episode each, every
+// `every` iterations, and once before training); a resumed run appends to the curve it had.
+template <class Trainer, class Envs>
+void train_with_probe_curve(Trainer& trainer, long steps, const std::vector<std::size_t>& probe,
+                            int every, Envs& eval_envs, nasrl::core::Communicator& comm,
+                            const std::filesystem::path& curve_path, bool resumed,
+                            std::uint64_t seed) {
+  const bool append = resumed && std::filesystem::exists(curve_path);
+  std::ofstream curve;
+  if (comm.is_root() && !probe.empty()) {
+    curve.open(curve_path, append ? std::ios::app : std::ios::trunc);
+    if (!append) curve << probe_curve_header;
+  }
+  const auto probe_eval = [&](long env_steps) {
+    nasrl::eval::EvalOptions options;
+    options.episodes = 1;
+    options.seed = seed;
+    const auto table = nasrl::eval::evaluate_all(
+        comm, [&](std::size_t i) { return trainer.ghn().estimate(trainer.space().at(probe[i])); },
+        probe.size(), eval_envs, trainer.obs_norm(), options);
+    if (comm.is_root()) write_probe_row(curve, env_steps, table);
+  };
+  if (!probe.empty() && !append) probe_eval(trainer.env_steps());
+  trainer.train(steps, [&](const auto& stats) {
+    if (!probe.empty() && stats.iteration % every == 0) probe_eval(stats.env_steps);
+  });
 }
 
 }  // namespace nasrl_examples

@@ -1,6 +1,6 @@
 #pragma once
 // What the walker examples share: the WalkerConfig flags, the per-episode metrics of an
-// evaluation (fell, distance walked), and gnuplot helpers.
+// evaluation (fell, distance walked), and the training-curve plot.
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -15,6 +15,7 @@
 
 #include "nasrl/core/error.hpp"
 #include "nasrl/env/bullet/walker.hpp"
+#include "output_files.hpp"
 
 namespace nasrl_examples {
 
@@ -35,12 +36,6 @@ inline std::map<std::string, double> walker_metrics(
   return {{"fall", infos.back().fell ? 1.0 : 0.0}, {"x_distance", infos.back().x_distance}};
 }
 
-inline void write_text(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path);
-  nasrl::core::require(static_cast<bool>(out), "cannot write '", path.string(), "'");
-  out << text;
-}
-
 // The walker settings of a run, beside its config.json.
 inline void write_walker_config(const std::filesystem::path& path,
                                 const nasrl::env::bullet::WalkerConfig& walker) {
@@ -49,17 +44,6 @@ inline void write_walker_config(const std::filesystem::path& path,
                                   {"max_episode_steps", walker.max_episode_steps}}
                            .dump(2) +
                        "\n");
-}
-
-// Draws a gnuplot script if gnuplot is installed; a missing or failing gnuplot is a note, not
-// an error (the CSVs are the results).
-inline void run_gnuplot(const std::filesystem::path& script) {
-  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
-    std::cerr << "note: gnuplot not found, " << script << " not drawn\n";
-    return;
-  }
-  const std::string command = "gnuplot '" + script.string() + "'";
-  if (std::system(command.c_str()) != 0) std::cerr << "note: gnuplot failed on " << script << "\n";
 }
 
 // Mean episode return over env steps from a trainer's CSV log (columns 2 and 4).

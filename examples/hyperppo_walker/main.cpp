@@ -162,23 +162,9 @@ int main(int argc, char** argv) {
     const std::vector<std::size_t> probe =
         options.probe_archs > 0 ? nasrl_examples::spread_indices(space.size(), options.probe_archs)
                                 : std::vector<std::size_t>{};
-    const bool append_curve = !options.resume.empty() && fs::exists(out / "curve.csv");
-    std::ofstream curve;
-    if (root) curve.open(out / "curve.csv", append_curve ? std::ios::app : std::ios::trunc);
-    if (root && !append_curve) curve << nasrl_examples::probe_curve_header;
-    auto probe_eval = [&](long env_steps) {
-      eval::EvalOptions probe_options;
-      probe_options.episodes = 1;
-      probe_options.seed = config.seed + 77;
-      const auto table = eval::evaluate_all(
-          comm, [&](std::size_t i) { return trainer.ghn().estimate(space.at(probe[i])); },
-          probe.size(), eval_envs, trainer.obs_norm(), probe_options);
-      if (root) nasrl_examples::write_probe_row(curve, env_steps, table);
-    };
-    if (!probe.empty() && !append_curve) probe_eval(trainer.env_steps());
-    trainer.train(options.steps, [&](const rl::IterationStats& stats) {
-      if (!probe.empty() && stats.iteration % options.probe_every == 0) probe_eval(stats.env_steps);
-    });
+    nasrl_examples::train_with_probe_curve(trainer, options.steps, probe, options.probe_every,
+                                           eval_envs, comm, out / "curve.csv",
+                                           !options.resume.empty(), config.seed + 77);
     const double train_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     if (root)

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <nasrl/env/pendulum.hpp>
+#include <nasrl/rl/finetune.hpp>
 #include <nasrl/rl/hyper_ppo.hpp>
 #include <set>
 
@@ -77,6 +78,53 @@ TEST_CASE("VSD updates only the sampled architectures' log-stds", "[hyperppo]") 
     else
       REQUIRE(trainer.log_std().of(a).value[0] == before[a]);
   }
+}
+
+namespace {
+template <class Policy>
+std::vector<Matrix<float>> parameter_values(Policy policy) {
+  std::vector<Matrix<float>> values;
+  policy.visit_params([&](auto& param) { values.emplace_back(param.value); });
+  return values;
+}
+}  // namespace
+
+TEST_CASE("fine-tuning starts from exactly the GHN's estimate, normaliser and log-std",
+          "[hyperppo]") {
+  const auto space = arch::SearchSpace::mlp({4, 8, 16}, 2);
+  rl::PpoConfig config = small_config();
+  config.std_mode = rl::StdMode::vsd;
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 2, 1);
+  rl::HyperPpo<env::Pendulum, 2> trainer(config, space, envs, core::Rng{4});
+  trainer.train(3 * 128);
+  const arch::Architecture arch = space.at(7);
+  REQUIRE(trainer.log_std().of(7).value != trainer.log_std().of(0).value);
+
+  env::VecEnv<env::Pendulum> tune_envs(config.num_envs, 9, 1);
+  rl::Ppo<env::Pendulum> ppo(rl::finetune_config(config, arch), tune_envs, core::Rng{5});
+  rl::start_from_estimate(ppo, trainer, arch);
+  CHECK(ppo.policy().hidden_widths() == arch.widths());
+  CHECK(parameter_values(ppo.policy()) == parameter_values(trainer.ghn().estimate(arch)));
+  CHECK(ppo.obs_norm().count() == trainer.obs_norm().count());
+  CHECK(ppo.obs_norm().mean() == trainer.obs_norm().mean());
+  CHECK(ppo.obs_norm().variance() == trainer.obs_norm().variance());
+  CHECK(ppo.log_std().of(0).value == trainer.log_std().of(7).value);
+  ppo.train(128);  // and it trains from there
+  CHECK(parameter_values(ppo.policy()) != parameter_values(trainer.ghn().estimate(arch)));
+  CHECK_THROWS_WITH(rl::start_from_estimate(ppo, trainer, arch),
+                    Catch::Contains("training already started"));
+}
+
+TEST_CASE("fine-tuning refuses a PPO policy of another architecture", "[hyperppo]") {
+  const auto space = arch::SearchSpace::mlp({4, 8, 16}, 2);
+  const rl::PpoConfig config = small_config();
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 2, 1);
+  rl::HyperPpo<env::Pendulum, 2> trainer(config, space, envs, core::Rng{4});
+  env::VecEnv<env::Pendulum> tune_envs(config.num_envs, 9, 1);
+  rl::Ppo<env::Pendulum> ppo(rl::finetune_config(config, space.at(1)), tune_envs, core::Rng{5});
+  CHECK_THROWS_WITH(
+      rl::start_from_estimate(ppo, trainer, space.at(7)),
+      Catch::Contains("hidden widths differ from architecture " + space.at(7).to_string()));
 }
 
 TEST_CASE("HyperPPO learns Pendulum across architectures", "[hyperppo][slow]") {

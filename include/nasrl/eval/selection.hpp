@@ -3,7 +3,9 @@
 // - select_thresholds: the best architecture ("max") and, for each X, the fewest-parameter
 //   architecture that reaches X % of it;
 // - survival_curve: how many architectures reach at least a given return (seed Fig. 5);
-// - pareto_front: the architectures no smaller one beats (params vs return).
+// - pareto_front: the architectures no smaller one beats (params vs return);
+// - smallest_within: a task's own criterion, the fewest-parameter architecture whose metrics all
+//   stay within limits (the quadrotor main job's export rule: hover error and crash rate).
 
 #include <algorithm>
 #include <cmath>
@@ -103,6 +105,53 @@ inline Selection select_thresholds(const ResultTable& table,
     selection.thresholds[percent] = threshold;
   }
   return selection;
+}
+
+struct MetricLimit {
+  std::string metric;  // a key of ArchitectureResult::metrics
+  double max = 0.0;    // the row meets the limit when metric <= max
+};
+
+// The fewest-parameter row (ties: higher return, then lower index) whose every limited metric is
+// within its limit. Throws when none is, naming the row that came closest (the smallest largest
+// ratio metric / max).
+inline const ArchitectureResult& smallest_within(const ResultTable& table,
+                                                 const std::vector<MetricLimit>& limits) {
+  detail::require_rewards(table, "smallest_within");
+  core::require(!limits.empty(), "smallest_within: no limits, expected >= 1");
+  for (const auto& limit : limits)
+    core::require(std::isfinite(limit.max) && limit.max > 0, "smallest_within: limit ", limit.max,
+                  " on '", limit.metric, "', expected a finite value > 0");
+  const auto worst_ratio = [&](const ArchitectureResult& row) {
+    double ratio = 0.0;
+    for (const auto& limit : limits) {
+      const auto found = row.metrics.find(limit.metric);
+      core::require(found != row.metrics.end(), "smallest_within: architecture ", row.arch,
+                    " has no metric '", limit.metric, "'");
+      ratio = std::max(ratio, found->second / limit.max);
+    }
+    return ratio;
+  };
+  const ArchitectureResult* pick = nullptr;
+  const ArchitectureResult* closest = nullptr;
+  double closest_ratio = 0.0;
+  for (const auto& row : table) {
+    const double ratio = worst_ratio(row);
+    if (ratio <= 1.0 && (pick == nullptr || detail::smaller(row, *pick))) pick = &row;
+    if (closest == nullptr || ratio < closest_ratio) {
+      closest = &row;
+      closest_ratio = ratio;
+    }
+  }
+  if (pick != nullptr) return *pick;
+  std::string wanted, found;
+  for (const auto& limit : limits) {
+    wanted += (wanted.empty() ? "" : ", ") + limit.metric + " <= " + detail::csv_number(limit.max);
+    found += (found.empty() ? "" : ", ") + limit.metric + " " +
+             detail::csv_number(closest->metrics.at(limit.metric));
+  }
+  core::fail("smallest_within: none of ", table.size(), " architectures meets ", wanted,
+             "; the closest is ", closest->arch, " (", closest->params, " params): ", found);
 }
 
 struct SurvivalPoint {

@@ -299,7 +299,15 @@ class Trainer {
   const Actor& actor() const { return actor_; }
   Critic& critic() { return critic_; }
   LogStd<Scalar>& log_std() { return log_std_; }
+  const LogStd<Scalar>& log_std() const { return log_std_; }
   [[nodiscard]] const RunningNorm<obs_dim>& obs_norm() const { return obs_norm_; }
+  // Starts from another run's observation statistics (fine-tuning a policy trained on inputs
+  // normalised by them); before the first iteration only.
+  void set_obs_norm(const RunningNorm<obs_dim>& norm) {
+    core::require(!started_, "Trainer::set_obs_norm: training already started (iteration ",
+                  iteration_, "), expected a trainer that has not trained yet");
+    obs_norm_ = norm;
+  }
   [[nodiscard]] long iteration() const { return iteration_; }
   [[nodiscard]] long env_steps() const { return env_steps_; }
   [[nodiscard]] const IterationStats& last_stats() const { return last_stats_; }
@@ -642,10 +650,14 @@ class Trainer {
     return text;
   }
 
+  // Until the first episode ends there is no return to show: a dash instead of nan.
   void print_progress(const IterationStats& s) const {
-    std::fprintf(stderr, "iter %5ld/%ld | steps %10ld | %9.0f steps/s | return %10.2f | ETA %s\n",
-                 s.iteration, total_iterations_, s.env_steps, s.steps_per_second,
-                 s.mean_episode_return, format_duration(s.eta_seconds).c_str());
+    char episode_return[24] = "         -";
+    if (std::isfinite(s.mean_episode_return))
+      std::snprintf(episode_return, sizeof episode_return, "%10.2f", s.mean_episode_return);
+    std::fprintf(stderr, "iter %5ld/%ld | steps %10ld | %9.0f steps/s | return %s | ETA %s\n",
+                 s.iteration, total_iterations_, s.env_steps, s.steps_per_second, episode_return,
+                 format_duration(s.eta_seconds).c_str());
   }
 
   void append_csv(const IterationStats& s) {

@@ -1,0 +1,31 @@
+#pragma once
+// Output files every example writes: a text file, and a gnuplot figure drawn from its script.
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "nasrl/core/error.hpp"
+
+namespace nasrl_examples {
+
+inline void write_text(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path);
+  nasrl::core::require(static_cast<bool>(out), "cannot write '", path.string(), "'");
+  out << text;
+}
+
+// Draws a gnuplot script if gnuplot is installed; a missing or failing gnuplot is a note, not
+// an error (the CSVs are the results).
+inline void run_gnuplot(const std::filesystem::path& script) {
+  if (std::system("command -v gnuplot > /dev/null 2>&1") != 0) {
+    std::cerr << "note: gnuplot not found, " << script << " not drawn\n";
+    return;
+  }
+  const std::string command = "gnuplot '" + script.string() + "'";
+  if (std::system(command.c_str()) != 0) std::cerr << "note: gnuplot failed on " << script << "\n";
+}
+
+}  // namespace nasrl_examples

@@ -1,0 +1,114 @@
+#pragma once
+// The main job's parts, one translation unit each so that a 2-core build compiles them side by
+// side: search.cpp (HyperPPO training, staged evaluation, picks, export), tuning.cpp (PPO on one
+// architecture: fine-tuning from the GHN's estimate, or from scratch), report.cpp (plots,
+// trajectory, the table over seeds), main.cpp (flags and the loop over seeds).
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "nasrl/arch/architecture.hpp"
+#include "nasrl/core/communicator.hpp"
+#include "nasrl/env/bullet/quadrotor.hpp"
+#include "nasrl/eval/selection.hpp"
+#include "nasrl/eval/table.hpp"
+#include "nasrl/nn/dynamic_mlp.hpp"
+#include "nasrl/rl/config.hpp"
+#include "nasrl/rl/hyper_ppo.hpp"
+#include "nasrl/rl/running_norm.hpp"
+
+namespace hyperppo_quadrotor {
+
+namespace fs = std::filesystem;
+using Quad = nasrl::env::bullet::Quadrotor;
+using Policy = nasrl::nn::DynamicMlp<float, nasrl::nn::Relu>;
+using ObsNorm = nasrl::rl::RunningNorm<Quad::obs_dim>;
+using Search = nasrl::rl::HyperPpo<Quad>;
+
+struct Options {
+  long steps = 12'000'000;
+  std::string scenario = "static_goal";
+  std::string out = "out/hyperppo_quadrotor";
+  std::string resume;
+  std::string config_json;
+  int seeds = 1;  // > 1: seeds seed, seed + 1, ... each in out/seed_<s>, then one table
+  // Staged evaluation: every architecture on eval_episodes, then the stage_keep[k] best of each
+  // size class on stage_episodes[k] fresh episodes.
+  int eval_episodes = 4;
+  std::vector<int> stage_episodes = {20, 100};
+  std::vector<int> stage_keep = {8, 3};
+  double classes_per_octave = 2.0;
+  // The export rule: the fewest-parameter finalist within both limits (100 episodes).
+  double hover_distance = 0.25;
+  double max_crash_rate = 0.05;
+  long finetune_steps = 0;      // PPO steps on each fine-tuned candidate (0: none)
+  int finetune_candidates = 4;  // the best finalist of each of the smallest size classes
+  int eval_envs = 256;
+  int probe_archs = 8;
+  int probe_every = 40;   // iterations
+  bool baseline = false;  // PPO from scratch on the exported architecture (the seed's Table I)
+  std::vector<long> baseline_hidden;  // and PPO from scratch on these widths
+  // Training episodes end (truncated, bootstrapped) after this many seconds; evaluation keeps the
+  // 15 s episode. With 15 s episodes the early crash leaves >90 % of the samples on the floor and
+  // only ~5 episode starts per iteration, and PPO did not learn to hover in 6 M steps; with 2 s
+  // it hovers after ~2 M.
+  double train_episode_seconds = 2.0;
+};
+
+// Flags that the CLI parser cannot check: a clear error naming the flag.
+void validate(const Options& options);
+
+nasrl::env::bullet::QuadrotorConfig quad_config(const std::string& scenario);
+
+// Distance to the goal over the last 5 s (500 control steps), and whether the episode crashed.
+std::map<std::string, double> quad_metrics(const std::vector<nasrl::env::bullet::QuadrotorInfo>&);
+
+std::vector<nasrl::eval::MetricLimit> hover_limits(const Options& options);
+bool hovers(const nasrl::eval::ArchitectureResult& row, const Options& options);
+
+// One seed: trains (or resumes), evaluates, picks, fine-tunes, exports; writes every output
+// into `out` and returns results.json's content (on every rank; rank 0 writes).
+nlohmann::json run_search(const Options& options, nasrl::rl::PpoConfig config, const fs::path& out,
+                          nasrl::core::Communicator& comm);
+
+// A policy trained by PPO on one architecture, and its row on the confirmation episodes.
+struct Tuned {
+  Policy policy;
+  ObsNorm obs_norm;
+  nasrl::eval::ArchitectureResult row;
+  double train_seconds = 0;
+};
+
+struct TuningJob {
+  nasrl::rl::PpoConfig config;  // the search's, with the quadrotor's training episodes below
+  nasrl::env::bullet::QuadrotorConfig train_quad;
+  nasrl::env::bullet::QuadrotorConfig eval_quad;
+  int eval_envs = 256;
+  int episodes = 100;
+  std::uint64_t eval_seed = 0;
+  fs::path csv_log;  // empty: none
+};
+
+// PPO on `arch` for `steps` env steps, starting where `trained` left it (rl::start_from_estimate).
+Tuned finetune(const TuningJob& job, const Search& trained, const nasrl::arch::Architecture& arch,
+               long steps);
+// PPO on `arch` from scratch.
+Tuned from_scratch(const TuningJob& job, const nasrl::arch::Architecture& arch, long steps);
+// `policy` on the job's confirmation episodes.
+nasrl::eval::ArchitectureResult confirm(const TuningJob& job, const Policy& policy,
+                                        const ObsNorm& obs_norm);
+
+// Reports.
+void record_trajectory(const Policy& policy, const ObsNorm& obs_norm,
+                       const nasrl::env::bullet::QuadrotorConfig& config, std::uint64_t start_seed,
+                       const fs::path& path);
+void plot_all(const fs::path& out, bool have_curve, const std::string& trajectory_title);
+void write_seed_table(const std::vector<nlohmann::json>& results, const Options& options,
+                      const fs::path& out);
+
+}  // namespace hyperppo_quadrotor

@@ -1,0 +1,191 @@
+// The main job's reports: gnuplot figures, the exported policy's trajectory, and the table over
+// seeds (seeds.md, seeds.json).
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+
+#include "../common/output_files.hpp"
+#include "job.hpp"
+#include "nasrl/core/error.hpp"
+
+namespace hyperppo_quadrotor {
+
+using namespace nasrl;
+using nasrl_examples::run_gnuplot;
+using nasrl_examples::write_text;
+
+namespace {
+
+void plot(const fs::path& out, const std::string& name, const std::string& script) {
+  write_text(out / (name + ".gp"), script);
+  run_gnuplot(out / (name + ".gp"));
+}
+
+std::string header(const fs::path& out, const std::string& png, const char* size) {
+  return std::string("set terminal pngcairo size ") + size + "\nset output '" +
+         (out / png).string() + "'\nset datafile separator ','\n";
+}
+
+}  // namespace
+
+void record_trajectory(const Policy& policy, const ObsNorm& obs_norm,
+                       const env::bullet::QuadrotorConfig& config, std::uint64_t start_seed,
+                       const fs::path& path) {
+  Policy acting = policy;
+  Quad quad(config);
+  auto obs = quad.reset(start_seed);
+  Batch<float, Quad::obs_dim> x(Quad::obs_dim, 1);
+  std::ofstream csv(path);
+  csv << "t,x,y,z,goal_x,goal_y,goal_z\n";
+  const auto write = [&](double t) {
+    const Eigen::Vector3d p = quad.position(), g = quad.goal();
+    csv << t << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << g.x() << ',' << g.y() << ','
+        << g.z() << '\n';
+  };
+  write(0.0);
+  for (int t = 0; t < quad.max_episode_steps(); ++t) {
+    obs_norm.normalize(obs, x);
+    const auto step = quad.step(acting.forward(x).col(0).cast<double>());
+    write((t + 1) * Quad::control_dt);
+    obs = step.observation;
+    if (step.terminated || step.truncated) break;
+  }
+}
+
+void plot_all(const fs::path& out, bool have_curve, const std::string& trajectory_title) {
+  const auto file = [&](const char* name) {
+    std::string quoted(1, '\'');  // appended, not "'" + string: g++ 12's -Wrestrict misfires
+    quoted += (out / name).string();
+    quoted += '\'';
+    return quoted;
+  };
+  if (have_curve)
+    plot(out, "curve",
+         header(out, "learning_curve.png", "1100,420") +
+             "set multiplot layout 1,2\nset xlabel 'env steps'\nset ylabel 'mean return (probe "
+             "set)'\nset key bottom right\nplot " +
+             file("curve.csv") +
+             " every ::1 using 1:2 with lines title 'max', '' every ::1 using 1:4 with lines "
+             "title '90 %', '' every ::1 using 1:6 with lines title '80 %'\nset ylabel "
+             "'parameters'\nset logscale y\nplot " +
+             file("curve.csv") +
+             " every ::1 using 1:3 with lines title 'max', '' every ::1 using 1:5 with lines "
+             "title '90 %', '' every ::1 using 1:7 with lines title '80 %'\nunset multiplot\n");
+  plot(out, "survival",
+       header(out, "survival.png", "700,450") +
+           "set xlabel 'mean return x'\nset ylabel 'architectures with return >= x'\nplot " +
+           file("survival.csv") + " every ::1 using 1:2 with lines lw 2 notitle\n");
+  plot(out, "pareto",
+       header(out, "pareto.png", "700,450") +
+           "set logscale x\nset xlabel 'parameters'\nset ylabel 'mean return'\nplot " +
+           file("architectures.csv") +
+           " every ::1 using 3:4 with points pt 7 ps 0.3 title 'all architectures', " +
+           file("finalists.csv") +
+           " every ::1 using 3:4 with points pt 6 ps 1 title 'finalists', " + file("pareto.csv") +
+           " every ::1 using 3:4 with linespoints lw 2 title 'Pareto front'\n");
+  plot(out, "trajectory",
+       header(out, "trajectory.png", "800,650") + "set title \"" + trajectory_title +
+           "\" noenhanced\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]'\n"
+           "set key top left\nsplot " +
+           file("trajectory.csv") + " every ::1 using 2:3:4 with lines lw 2 title 'policy', " +
+           file("trajectory.csv") +
+           " every ::1::1 using 2:3:4 with points pt 9 ps 2 title 'start', " +
+           file("trajectory.csv") +
+           " every 100::1 using 5:6:7 with points pt 7 ps 2.5 lc rgb 'red' title 'goal'\n");
+}
+
+namespace {
+
+std::string mean_std(const std::vector<double>& values, const char* format) {
+  double mean = 0;
+  for (double v : values) mean += v;
+  mean /= static_cast<double>(values.size());
+  double var = 0;
+  for (double v : values) var += (v - mean) * (v - mean);
+  const double std =
+      values.size() > 1 ? std::sqrt(var / static_cast<double>(values.size() - 1)) : 0;
+  char text[80];
+  const std::string both = std::string(format) + " ± " + format;
+  std::snprintf(text, sizeof text, both.c_str(), mean, std);
+  return text;
+}
+
+std::string cell(const nlohmann::json& row) {
+  char text[120];
+  std::snprintf(text, sizeof text, "%s (%ld): %.3f m, %.0f %%",
+                row.at("arch").get<std::string>().c_str(), row.at("params").get<long>(),
+                row.at("distance_last_5s").get<double>(), 100.0 * row.at("crash").get<double>());
+  return text;
+}
+
+}  // namespace
+
+void write_seed_table(const std::vector<nlohmann::json>& results, const Options& options,
+                      const fs::path& out) {
+  core::require(!results.empty(), "write_seed_table: no results");
+  std::string md =
+      "| seed | best (max) | min-max 80 % | export rule (GHN) | exported | hovering "
+      "finalists | of them <= 300 params | hovering on stage 0 (<= 300 params) |\n"
+      "|---|---|---|---|---|---:|---:|---:|\n";
+  std::vector<double> best_distance, export_distance, export_crash, export_params, hovering,
+      small_hovering;
+  long rule_met = 0;
+  for (const auto& r : results) {
+    const auto& counts = r.at("counts");
+    const auto& exported = r.at("export");
+    md += "| " + std::to_string(r.at("seed").get<long>()) + " | " + cell(r.at("max")) + " | " +
+          cell(r.at("min_max").at("80")) + " | " +
+          (r.at("export_rule").contains("ghn") ? cell(r.at("export_rule").at("ghn")) : "none") +
+          " | " + cell(exported) + ", " + exported.at("source").get<std::string>() + " | " +
+          std::to_string(counts.at("hovering_finalists").get<long>()) + " / " +
+          std::to_string(counts.at("finalists").get<long>()) + " | " +
+          std::to_string(counts.at("hovering_small_finalists").get<long>()) + " | " +
+          std::to_string(counts.at("hovering_first_stage").get<long>()) + " (" +
+          std::to_string(counts.at("hovering_small_first_stage").get<long>()) + ") |\n";
+    best_distance.push_back(r.at("max").at("distance_last_5s").get<double>());
+    export_distance.push_back(exported.at("distance_last_5s").get<double>());
+    export_crash.push_back(100.0 * exported.at("crash").get<double>());
+    export_params.push_back(static_cast<double>(exported.at("params").get<long>()));
+    hovering.push_back(static_cast<double>(counts.at("hovering_finalists").get<long>()));
+    small_hovering.push_back(
+        static_cast<double>(counts.at("hovering_small_finalists").get<long>()));
+    rule_met += exported.at("rule_met").get<bool>() ? 1 : 0;
+  }
+  md += "| mean ± std | " + mean_std(best_distance, "%.3f") + " m | | | " +
+        mean_std(export_params, "%.0f") + " params, " + mean_std(export_distance, "%.3f") + " m, " +
+        mean_std(export_crash, "%.1f") + " % | " + mean_std(hovering, "%.1f") + " | " +
+        mean_std(small_hovering, "%.1f") + " | |\n";
+  char line[200];
+  std::snprintf(
+      line, sizeof line,
+      "\nThe exported policy meets the rule (<= %.2f m over the last 5 s, <= %.0f %% "
+      "crashes, %d episodes) in %ld of %zu seeds.\n",
+      options.hover_distance, 100.0 * options.max_crash_rate,
+      options.stage_episodes.empty() ? options.eval_episodes : options.stage_episodes.back(),
+      rule_met, results.size());
+  md += line;
+  if (results.front().contains("table_1")) {
+    const char* rows[] = {"ghn_estimate", "ghn_finetuned", "ppo_scratch_finetune_steps",
+                          "ppo_scratch_all_steps"};
+    md +=
+        "\n| seed | exported architecture | GHN estimate | GHN + fine-tuning | PPO from scratch, "
+        "fine-tuning steps | PPO from scratch, search + fine-tuning steps |\n"
+        "|---|---|---|---|---|---|\n";
+    for (const auto& r : results) {
+      const auto& table = r.at("table_1");
+      md += "| " + std::to_string(r.at("seed").get<long>()) + " | " +
+            r.at("export").at("arch").get<std::string>();
+      for (const char* name : rows)
+        md += " | " + (table.contains(name) ? cell(table.at(name)) : "-");
+      md += " |\n";
+    }
+  }
+  write_text(out / "seeds.md", md);
+  write_text(out / "seeds.json", nlohmann::json(results).dump(2) + "\n");
+  std::printf("\n%s", md.c_str());
+}
+
+}  // namespace hyperppo_quadrotor

@@ -1,0 +1,277 @@
+// One seed of the main job: HyperPPO over the search space, the staged evaluation of every
+// architecture, the paper's picks and the export rule, fine-tuning, the Table I baselines, the
+// exported header and results.json.
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <optional>
+
+#include "../common/output_files.hpp"
+#include "../common/search_results.hpp"
+#include "job.hpp"
+#include "nasrl/arch/search_space.hpp"
+#include "nasrl/deploy/c_header.hpp"
+#include "nasrl/eval/distributed.hpp"
+#include "nasrl/eval/evaluate.hpp"
+#include "nasrl/eval/staged.hpp"
+#include "nasrl/rl/config_json.hpp"
+
+namespace hyperppo_quadrotor {
+
+using namespace nasrl;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void print_row(const std::string& name, const eval::ArchitectureResult& row) {
+  std::printf("%-28s %-16s %8ld %12.2f %12.3f %8.1f %5d\n", name.c_str(), row.arch.c_str(),
+              static_cast<long>(row.params), row.mean_return, row.metrics.at("distance_last_5s"),
+              100.0 * row.metrics.at("crash"), row.episodes);
+}
+
+void print_header() {
+  std::printf("\n%-28s %-16s %8s %12s %12s %8s %5s\n", "pick", "architecture", "params",
+              "mean return", "dist 5s [m]", "crash %", "eps");
+}
+
+// The best finalist of each size class, smallest class first.
+std::vector<eval::ArchitectureResult> class_leaders(const eval::ResultTable& finalists,
+                                                    double classes_per_octave) {
+  std::map<int, eval::ArchitectureResult> best;
+  for (const auto& row : finalists) {
+    const int size = eval::size_class(row.params, classes_per_octave);
+    const auto found = best.find(size);
+    if (found == best.end() || row.mean_return > found->second.mean_return) best[size] = row;
+  }
+  std::vector<eval::ArchitectureResult> leaders;
+  for (const auto& [size, row] : best) leaders.push_back(row);
+  return leaders;
+}
+
+long count_if(const eval::ResultTable& table, const auto& predicate) {
+  return static_cast<long>(std::count_if(table.begin(), table.end(), predicate));
+}
+
+}  // namespace
+
+nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs::path& out,
+                          core::Communicator& comm) {
+  const bool root = comm.is_root();
+  if (root) fs::create_directories(out);
+  config.csv_log = (out / "train.csv").string();
+  config.checkpoint = (out / "checkpoint.ckpt").string();
+  if (root) rl::save_config(config, out / "config.json");
+  const auto quad = quad_config(options.scenario);
+  const auto space = arch::SearchSpace::mlp();
+  if (root)
+    std::cerr << "hyperppo_quadrotor: seed " << config.seed << ", " << space.size()
+              << " architectures, scenario " << options.scenario << ", " << options.steps
+              << " env steps, " << comm.size() << " rank(s)\n";
+  const auto wall_start = std::chrono::steady_clock::now();
+  env::bullet::QuadrotorConfig train_quad = quad;
+  train_quad.episode_seconds = options.train_episode_seconds;
+  env::VecEnv<Quad> envs(config.num_envs, core::rank_seed(config.seed, comm.rank()),
+                         config.env_threads, train_quad);
+  Search trainer(config, space, envs, core::Rng{config.seed});
+  if (comm.size() > 1) trainer.distribute(comm);
+  const bool resumed = !options.resume.empty();
+  if (resumed) {
+    trainer.load_checkpoint(options.resume);
+    if (root) std::cerr << "resumed at iteration " << trainer.iteration() << "\n";
+  }
+
+  // Learning curve: a fixed probe set spread over the space (by parameter count).
+  env::VecEnv<Quad> eval_envs(options.eval_envs, config.seed + 1000, config.env_threads, quad);
+  const std::vector<std::size_t> probe =
+      options.probe_archs > 0 ? nasrl_examples::spread_indices(space.size(), options.probe_archs)
+                              : std::vector<std::size_t>{};
+  nasrl_examples::train_with_probe_curve(trainer, options.steps, probe, options.probe_every,
+                                         eval_envs, comm, out / "curve.csv", resumed,
+                                         config.seed + 77);
+  const double train_seconds = seconds_since(wall_start);
+
+  // Staged evaluation: all architectures, then the best of each size class on fresh episodes.
+  eval::StagedOptions staged;
+  staged.stages = {{options.eval_episodes, 0}};
+  for (std::size_t k = 0; k < options.stage_episodes.size(); ++k)
+    staged.stages.push_back(
+        {options.stage_episodes[k], static_cast<std::size_t>(options.stage_keep[k])});
+  staged.classes_per_octave = options.classes_per_octave;
+  staged.seed = config.seed + 2000;
+  const auto evaluate_subset = [&](const std::vector<std::size_t>& indices, int episodes,
+                                   std::uint64_t seed) {
+    if (root)
+      std::fprintf(stderr, "evaluating %zu architectures on %d episodes each\n", indices.size(),
+                   episodes);
+    eval::EvalOptions stage_options;
+    stage_options.episodes = episodes;
+    stage_options.seed = seed;
+    return eval::evaluate_all(
+        comm, [&](std::size_t k) { return trainer.ghn().estimate(space.at(indices[k])); },
+        indices.size(), eval_envs, trainer.obs_norm(), stage_options, quad_metrics);
+  };
+  const auto eval_start = std::chrono::steady_clock::now();
+  const eval::StagedResult evaluation =
+      eval::staged_evaluation(evaluate_subset, space.size(), staged);
+  const double eval_seconds = seconds_since(eval_start);
+  if (!root) return {};  // rank 0 alone fine-tunes, exports and writes the results
+  const eval::ResultTable& finalists = evaluation.finalists();
+  eval::write_csv(evaluation.latest, out / "architectures.csv");
+  eval::write_csv(finalists, out / "finalists.csv");
+  eval::write_csv(eval::survival_curve(evaluation.latest, 200), out / "survival.csv");
+  eval::write_csv(eval::pareto_front(evaluation.latest), out / "pareto.csv");
+
+  // The paper's picks, among the finalists (each judged on the last stage's episodes).
+  const std::vector<int> percents{90, 80, 70, 60, 50};
+  const auto picks = eval::select_thresholds(finalists, percents);
+  const auto raw_picks =
+      eval::select_thresholds(finalists, percents, eval::Normalisation::raw_ratio);
+  print_header();
+  print_row("max", picks.max);
+  for (int p : percents) print_row(std::to_string(p) + " % (min-max)", picks.at(p));
+  print_row("80 % (raw ratio)", raw_picks.at(80));
+
+  nlohmann::json results{{"format", 2},
+                         {"scenario", options.scenario},
+                         {"env_steps", trainer.env_steps()},
+                         {"train_seconds", train_seconds},
+                         {"eval_seconds", eval_seconds},
+                         {"architectures", space.size()},
+                         {"seed", config.seed},
+                         {"std_mode", rl::to_string(config.std_mode)},
+                         {"ranks", comm.size()},
+                         {"max", nasrl_examples::row_json(picks.max)}};
+  for (std::size_t s = 0; s < staged.stages.size(); ++s)
+    results["stages"].push_back({{"episodes", staged.stages[s].episodes},
+                                 {"keep_per_class", staged.stages[s].keep},
+                                 {"architectures", evaluation.stages[s].size()}});
+  for (int p : percents) {
+    results["min_max"][std::to_string(p)] = nasrl_examples::row_json(picks.at(p));
+    results["raw_ratio"][std::to_string(p)] = nasrl_examples::row_json(raw_picks.at(p));
+  }
+  const auto small = [](const eval::ArchitectureResult& row) { return row.params <= 300; };
+  const auto hovering = [&](const eval::ArchitectureResult& row) { return hovers(row, options); };
+  results["counts"] = {
+      {"hovering_finalists", count_if(finalists, hovering)},
+      {"finalists", finalists.size()},
+      {"hovering_small_finalists",
+       count_if(finalists, [&](const auto& row) { return small(row) && hovering(row); })},
+      {"hovering_first_stage", count_if(evaluation.stages[0], hovering)},
+      {"hovering_small_first_stage", count_if(evaluation.stages[0], [&](const auto& row) {
+         return small(row) && hovering(row);
+       })}};
+
+  // The export rule on the GHN's estimates, then (with --finetune-steps) on fine-tuned policies.
+  TuningJob job{config,
+                train_quad,
+                quad,
+                options.eval_envs,
+                staged.stages.back().episodes,
+                config.seed + 5000,
+                {}};
+  std::optional<eval::ArchitectureResult> ghn_pick;
+  try {
+    ghn_pick = eval::smallest_within(finalists, hover_limits(options));
+    print_row("export rule (GHN)", *ghn_pick);
+    results["export_rule"]["ghn"] = nasrl_examples::row_json(*ghn_pick);
+  } catch (const Error& error) {
+    std::printf("export rule on the GHN's estimates: %s\n", error.what());
+    results["export_rule"]["ghn_error"] = error.what();
+  }
+  std::optional<Tuned> tuned;
+  if (options.finetune_steps > 0) {
+    int tried = 0;
+    for (const auto& leader : class_leaders(finalists, options.classes_per_octave)) {
+      if (tried == options.finetune_candidates || (ghn_pick && leader.params >= ghn_pick->params))
+        break;
+      ++tried;
+      job.csv_log = out / ("finetune_" + leader.arch + ".csv");
+      Tuned candidate =
+          finetune(job, trainer, arch::Architecture::parse(leader.arch), options.finetune_steps);
+      print_row("fine-tuned " + leader.arch, candidate.row);
+      results["finetuned"].push_back(nasrl_examples::row_json(candidate.row));
+      if (hovers(candidate.row, options)) {
+        tuned = std::move(candidate);
+        break;
+      }
+    }
+  }
+  job.csv_log.clear();
+
+  // What is exported: the smaller of the two rule picks; the min-max 80 % pick if neither exists.
+  const bool export_tuned = tuned && (!ghn_pick || tuned->row.params < ghn_pick->params);
+  const std::string export_arch =
+      export_tuned ? tuned->row.arch : (ghn_pick ? ghn_pick->arch : picks.at(80).arch);
+  const Policy exported_policy =
+      export_tuned ? tuned->policy : trainer.ghn().estimate(arch::Architecture::parse(export_arch));
+  const ObsNorm exported_norm = export_tuned ? tuned->obs_norm : trainer.obs_norm();
+  // Re-judged on episodes that chose nothing (the rule picked on the finalists' own episodes).
+  const eval::ArchitectureResult exported = confirm(job, exported_policy, exported_norm);
+  const std::string source =
+      export_tuned ? "fine-tuned"
+                   : (ghn_pick ? "GHN estimate" : "GHN estimate, 80 % (no rule pick)");
+  print_row("exported (" + source + ")", exported);
+  results["export"] = nasrl_examples::row_json(exported);
+  results["export"]["source"] = source;
+  results["export"]["rule_met"] = hovers(exported, options);
+
+  // The seed's Table I for the exported architecture, all on the same confirmation episodes.
+  if (options.baseline) {
+    const auto arch = arch::Architecture::parse(export_arch);
+    const long f = options.finetune_steps;
+    nlohmann::json table;
+    const auto add = [&](const std::string& name, const eval::ArchitectureResult& row,
+                         double seconds) {
+      print_row(name, row);
+      table[name] = nasrl_examples::row_json(row);
+      table[name]["train_seconds"] = seconds;
+    };
+    add("ghn_estimate", confirm(job, trainer.ghn().estimate(arch), trainer.obs_norm()),
+        train_seconds);
+    if (f > 0) {
+      const Tuned with_f = export_tuned ? std::move(*tuned) : finetune(job, trainer, arch, f);
+      add("ghn_finetuned", with_f.row, with_f.train_seconds);
+      const Tuned scratch_f = from_scratch(job, arch, f);
+      add("ppo_scratch_finetune_steps", scratch_f.row, scratch_f.train_seconds);
+    }
+    const Tuned scratch = from_scratch(job, arch, trainer.env_steps() + f);
+    add("ppo_scratch_all_steps", scratch.row, scratch.train_seconds);
+    table["finetune_steps"] = f;
+    table["search_steps"] = trainer.env_steps();
+    results["table_1"] = table;
+  }
+  if (!options.baseline_hidden.empty()) {
+    const arch::Architecture widths{
+        std::vector<Index>(options.baseline_hidden.begin(), options.baseline_hidden.end())};
+    const Tuned ppo = from_scratch(job, widths, trainer.env_steps() + options.finetune_steps);
+    print_row("ppo " + widths.to_string(), ppo.row);
+    results["baseline"] = nasrl_examples::row_json(ppo.row);
+    results["baseline"]["train_seconds"] = ppo.train_seconds;
+  }
+
+  // The trajectory starts where the confirmation's first episode starts.
+  record_trajectory(exported_policy, exported_norm, quad, eval::episode_seed(job.eval_seed, 0),
+                    out / "trajectory.csv");
+  const auto report =
+      deploy::export_c_header(exported_policy, exported_norm, out / "policy.h", "quad_policy");
+  results["export"]["weight_bytes"] = report.weight_bytes;
+  results["export"]["stack_bytes"] = report.stack_bytes;
+  std::printf("\nexported %s (%s, %s): %zu bytes of weights, %zu bytes of stack\n",
+              (out / "policy.h").c_str(), export_arch.c_str(), source.c_str(), report.weight_bytes,
+              report.stack_bytes);
+  char title[160];
+  std::snprintf(title, sizeof title, "%s (%ld params, %s): %.3f m over the last 5 s",
+                exported.arch.c_str(), static_cast<long>(exported.params), source.c_str(),
+                exported.metrics.at("distance_last_5s"));
+  plot_all(out, !probe.empty(), title);
+  nasrl_examples::write_text(out / "results.json", results.dump(2) + "\n");
+  std::printf("results in %s\n", out.c_str());
+  return results;
+}
+
+}  // namespace hyperppo_quadrotor
