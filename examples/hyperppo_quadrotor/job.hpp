@@ -19,6 +19,7 @@
 #include "nasrl/eval/table.hpp"
 #include "nasrl/nn/dynamic_mlp.hpp"
 #include "nasrl/rl/config.hpp"
+#include "nasrl/rl/finetune.hpp"
 #include "nasrl/rl/hyper_ppo.hpp"
 #include "nasrl/rl/running_norm.hpp"
 
@@ -46,8 +47,10 @@ struct Options {
   // The export rule: the fewest-parameter finalist within both limits (100 episodes).
   double hover_distance = 0.25;
   double max_crash_rate = 0.05;
-  long finetune_steps = 0;      // PPO steps on each fine-tuned candidate (0: none)
-  int finetune_candidates = 4;  // the best finalist of each of the smallest size classes
+  long finetune_steps = 10'000'000;  // PPO steps on each fine-tuned candidate (0: none)
+  int finetune_candidates = 4;       // the best finalist of each of the smallest size classes
+  std::vector<std::string> finetune_archs;   // candidates by name instead, in this order
+  std::string finetune_log_std = "initial";  // or "search" (rl::StartingLogStd)
   int eval_envs = 256;
   int probe_archs = 8;
   int probe_every = 40;   // iterations
@@ -91,7 +94,8 @@ struct TuningJob {
   int eval_envs = 256;
   int episodes = 100;
   std::uint64_t eval_seed = 0;
-  fs::path csv_log;  // empty: none
+  fs::path csv_log;                                                        // empty: none
+  nasrl::rl::StartingLogStd log_std = nasrl::rl::StartingLogStd::initial;  // of fine-tuning
 };
 
 // PPO on `arch` for `steps` env steps, starting where `trained` left it (rl::start_from_estimate).

@@ -73,6 +73,9 @@ void validate(const Options& o) {
   core::require(o.finetune_steps >= 0, "--finetune-steps ", o.finetune_steps, ", expected >= 0");
   core::require(o.finetune_candidates >= 1, "--finetune-candidates ", o.finetune_candidates,
                 ", expected >= 1");
+  core::require(o.finetune_log_std == "initial" || o.finetune_log_std == "search",
+                "--finetune-log-std '", o.finetune_log_std, "', expected initial or search");
+  for (const auto& text : o.finetune_archs) arch::Architecture::parse(text);  // names the bad one
   positive(o.train_episode_seconds, "--train-episode-seconds", "a duration > 0");
   core::require(o.seeds == 1 || o.resume.empty(), "--resume with --seeds ", o.seeds,
                 ", expected --seeds 1 (--seeds resumes each "
@@ -167,6 +170,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--finetune-steps", options.finetune_steps,
                  "PPO env steps on each fine-tuned candidate, from the GHN's estimate (0: none)")
+      ->capture_default_str();
+  app.add_option("--finetune-archs", options.finetune_archs,
+                 "fine-tune these architectures (e.g. 8 16-8) instead, in this order");
+  app.add_option("--finetune-log-std", options.finetune_log_std,
+                 "fine-tuning's exploration starts at the config's initial log-std (initial) or "
+                 "at the one the search learned (search)")
       ->capture_default_str();
   app.add_option("--finetune-candidates", options.finetune_candidates,
                  "at most this many candidates (the best finalist of each of the smallest size "

@@ -173,7 +173,9 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
                 options.eval_envs,
                 staged.stages.back().episodes,
                 config.seed + 5000,
-                {}};
+                {},
+                options.finetune_log_std == "search" ? rl::StartingLogStd::search
+                                                     : rl::StartingLogStd::initial};
   std::optional<eval::ArchitectureResult> ghn_pick;
   try {
     ghn_pick = eval::smallest_within(finalists, hover_limits(options));
@@ -186,14 +188,17 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   std::optional<Tuned> tuned;
   if (options.finetune_steps > 0) {
     int tried = 0;
-    for (const auto& leader : class_leaders(finalists, options.classes_per_octave)) {
-      if (tried == options.finetune_candidates || (ghn_pick && leader.params >= ghn_pick->params))
-        break;
+    std::vector<std::string> candidates = options.finetune_archs;
+    if (candidates.empty())
+      for (const auto& leader : class_leaders(finalists, options.classes_per_octave))
+        if (!ghn_pick || leader.params < ghn_pick->params) candidates.push_back(leader.arch);
+    for (const auto& candidate_arch : candidates) {
+      if (tried == options.finetune_candidates) break;
       ++tried;
-      job.csv_log = out / ("finetune_" + leader.arch + ".csv");
+      job.csv_log = out / ("finetune_" + candidate_arch + ".csv");
       Tuned candidate =
-          finetune(job, trainer, arch::Architecture::parse(leader.arch), options.finetune_steps);
-      print_row("fine-tuned " + leader.arch, candidate.row);
+          finetune(job, trainer, arch::Architecture::parse(candidate_arch), options.finetune_steps);
+      print_row("fine-tuned " + candidate_arch, candidate.row);
       results["finetuned"].push_back(nasrl_examples::row_json(candidate.row));
       if (hovers(candidate.row, options)) {
         tuned = std::move(candidate);

@@ -53,7 +53,7 @@ Tuned finetune(const TuningJob& job, const Search& trained, const arch::Architec
   const rl::PpoConfig config = tuning_config(job, arch);
   env::VecEnv<Quad> envs(config.num_envs, tuning_seed(config), config.env_threads, job.train_quad);
   rl::Ppo<Quad> ppo(config, envs, core::Rng{tuning_seed(config)});
-  rl::start_from_estimate(ppo, trained, arch);
+  rl::start_from_estimate(ppo, trained, arch, job.log_std);
   return train_and_confirm(job, ppo, steps);
 }
 

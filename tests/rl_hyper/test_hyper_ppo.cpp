@@ -89,8 +89,7 @@ std::vector<Matrix<float>> parameter_values(Policy policy) {
 }
 }  // namespace
 
-TEST_CASE("fine-tuning starts from exactly the GHN's estimate, normaliser and log-std",
-          "[hyperppo]") {
+TEST_CASE("fine-tuning starts from exactly the GHN's estimate and normaliser", "[hyperppo]") {
   const auto space = arch::SearchSpace::mlp({4, 8, 16}, 2);
   rl::PpoConfig config = small_config();
   config.std_mode = rl::StdMode::vsd;
@@ -102,13 +101,19 @@ TEST_CASE("fine-tuning starts from exactly the GHN's estimate, normaliser and lo
 
   env::VecEnv<env::Pendulum> tune_envs(config.num_envs, 9, 1);
   rl::Ppo<env::Pendulum> ppo(rl::finetune_config(config, arch), tune_envs, core::Rng{5});
-  rl::start_from_estimate(ppo, trainer, arch);
+  rl::start_from_estimate(ppo, trainer, arch, rl::StartingLogStd::search);
   CHECK(ppo.policy().hidden_widths() == arch.widths());
   CHECK(parameter_values(ppo.policy()) == parameter_values(trainer.ghn().estimate(arch)));
   CHECK(ppo.obs_norm().count() == trainer.obs_norm().count());
   CHECK(ppo.obs_norm().mean() == trainer.obs_norm().mean());
   CHECK(ppo.obs_norm().variance() == trainer.obs_norm().variance());
   CHECK(ppo.log_std().of(0).value == trainer.log_std().of(7).value);
+  // By default the exploration noise starts as PPO's from scratch.
+  env::VecEnv<env::Pendulum> other_envs(config.num_envs, 9, 1);
+  rl::Ppo<env::Pendulum> initial_std(rl::finetune_config(config, arch), other_envs, core::Rng{5});
+  rl::start_from_estimate(initial_std, trainer, arch);
+  CHECK(parameter_values(initial_std.policy()) == parameter_values(ppo.policy()));
+  CHECK((initial_std.log_std().of(0).value.array() == float(config.initial_log_std)).all());
   ppo.train(128);  // and it trains from there
   CHECK(parameter_values(ppo.policy()) != parameter_values(trainer.ghn().estimate(arch)));
   CHECK_THROWS_WITH(rl::start_from_estimate(ppo, trainer, arch),
