@@ -21,3 +21,22 @@ foreach(dir IN LISTS nasrl_example_dirs)
   nasrl_strict_warnings(${name})
   nasrl_native(${name})
 endforeach()
+
+# The main job checks its flags before it trains: a bad value gets an error naming the flag.
+if(NASRL_BUILD_TESTS AND TARGET hyperppo_quadrotor)
+  function(nasrl_main_job_flag_test name expected)
+    add_test(NAME main_job_rejects_${name}
+             COMMAND hyperppo_quadrotor ${ARGN} --out ${CMAKE_CURRENT_BINARY_DIR}/flag_tests)
+    set_tests_properties(main_job_rejects_${name} PROPERTIES PASS_REGULAR_EXPRESSION "${expected}")
+  endfunction()
+  nasrl_main_job_flag_test(seeds "--seeds 0, expected >= 1" --seeds 0)
+  nasrl_main_job_flag_test(negative_distance "--hover-distance -0.1, expected a distance in [(]0, inf[)]"
+                           --hover-distance -0.1)
+  nasrl_main_job_flag_test(infinite_distance "--hover-distance inf, expected" --hover-distance inf)
+  nasrl_main_job_flag_test(crash_rate "--max-crash-rate 0, expected a rate in [(]0, inf[)]"
+                           --max-crash-rate 0)
+  nasrl_main_job_flag_test(finetune_steps "--finetune-steps -1, expected >= 0" --finetune-steps -1)
+  nasrl_main_job_flag_test(stage_lists "--stage-episodes has 1 values and --stage-keep 2"
+                           --stage-episodes 20)
+  nasrl_main_job_flag_test(finetune_arch "8-x" --finetune-archs 8-x)
+endif()
