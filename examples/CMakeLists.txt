@@ -38,5 +38,5 @@ if(NASRL_BUILD_TESTS AND TARGET hyperppo_quadrotor)
   nasrl_main_job_flag_test(finetune_steps "--finetune-steps -1, expected >= 0" --finetune-steps -1)
   nasrl_main_job_flag_test(stage_lists "--stage-episodes has 1 values and --stage-keep 2"
                            --stage-episodes 20)
-  nasrl_main_job_flag_test(finetune_arch "8-x" --finetune-archs 8-x)
+  nasrl_main_job_flag_test(finetune_arch "--finetune-archs: .*\"8-x\"" --finetune-archs 8-x)
 endif()

@@ -75,7 +75,13 @@ void validate(const Options& o) {
                 ", expected >= 1");
   core::require(o.finetune_log_std == "initial" || o.finetune_log_std == "search",
                 "--finetune-log-std '", o.finetune_log_std, "', expected initial or search");
-  for (const auto& text : o.finetune_archs) arch::Architecture::parse(text);  // names the bad one
+  for (const auto& text : o.finetune_archs) {
+    try {
+      arch::Architecture::parse(text);
+    } catch (const Error& error) {
+      core::fail("--finetune-archs: ", error.what());
+    }
+  }
   positive(o.train_episode_seconds, "--train-episode-seconds", "a duration > 0");
   core::require(o.seeds == 1 || o.resume.empty(), "--resume with --seeds ", o.seeds,
                 ", expected --seeds 1 (--seeds resumes each "

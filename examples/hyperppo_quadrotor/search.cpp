@@ -215,8 +215,11 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   const Policy exported_policy =
       export_tuned ? tuned->policy : trainer.ghn().estimate(arch::Architecture::parse(export_arch));
   const ObsNorm exported_norm = export_tuned ? tuned->obs_norm : trainer.obs_norm();
-  // Re-judged on episodes that chose nothing (the rule picked on the finalists' own episodes).
-  const eval::ArchitectureResult exported = confirm(job, exported_policy, exported_norm);
+  // Judged again on episodes that chose nothing: the rule picked on the finalists' last-stage
+  // episodes, or stopped at the first fine-tuned candidate that passed on the tuning episodes.
+  TuningJob judge = job;
+  judge.eval_seed = config.seed + 7000;
+  const eval::ArchitectureResult exported = confirm(judge, exported_policy, exported_norm);
   const std::string source =
       export_tuned ? "fine-tuned"
                    : (ghn_pick ? "GHN estimate" : "GHN estimate, 80 % (no rule pick)");
@@ -259,8 +262,8 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
     results["baseline"]["train_seconds"] = ppo.train_seconds;
   }
 
-  // The trajectory starts where the confirmation's first episode starts.
-  record_trajectory(exported_policy, exported_norm, quad, eval::episode_seed(job.eval_seed, 0),
+  // The trajectory starts where the exported policy's first judging episode starts.
+  record_trajectory(exported_policy, exported_norm, quad, eval::episode_seed(judge.eval_seed, 0),
                     out / "trajectory.csv");
   const auto report =
       deploy::export_c_header(exported_policy, exported_norm, out / "policy.h", "quad_policy");
