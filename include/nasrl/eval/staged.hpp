@@ -71,10 +71,10 @@ inline void validate_stages(const StagedOptions& options, std::size_t count) {
                   stage.episodes, ", expected >= 1");
     core::require(s == 0 || stage.keep >= 1, "staged_evaluation: stage ", s, " keeps ", stage.keep,
                   " per size class, expected >= 1 (only stage 0 evaluates all)");
-    core::require(
-        s == 0 || options.stages[s - 1].keep == 0 || stage.keep <= options.stages[s - 1].keep,
-        "staged_evaluation: stage ", s, " keeps ", stage.keep, " per size class, more than stage ",
-        s - 1, "'s ", options.stages[s - 1].keep);
+    if (s > 0 && options.stages[s - 1].keep > 0)  // the message reads stages[s - 1]: not at s = 0
+      core::require(stage.keep <= options.stages[s - 1].keep, "staged_evaluation: stage ", s,
+                    " keeps ", stage.keep, " per size class, more than stage ", s - 1, "'s ",
+                    options.stages[s - 1].keep);
   }
 }
 
