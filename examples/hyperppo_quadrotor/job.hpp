@@ -111,7 +111,8 @@ nasrl::eval::ArchitectureResult confirm(const TuningJob& job, const Policy& poli
 void record_trajectory(const Policy& policy, const ObsNorm& obs_norm,
                        const nasrl::env::bullet::QuadrotorConfig& config, std::uint64_t start_seed,
                        const fs::path& path);
-void plot_all(const fs::path& out, bool have_curve, const std::string& trajectory_title);
+void plot_all(const fs::path& out, bool have_curve, const std::string& trajectory_title,
+              double hover_distance);
 void write_seed_table(const std::vector<nlohmann::json>& results, const Options& options,
                       const fs::path& out);
 

@@ -55,7 +55,8 @@ void record_trajectory(const Policy& policy, const ObsNorm& obs_norm,
   }
 }
 
-void plot_all(const fs::path& out, bool have_curve, const std::string& trajectory_title) {
+void plot_all(const fs::path& out, bool have_curve, const std::string& trajectory_title,
+              double hover_distance) {
   const auto file = [&](const char* name) {
     std::string quoted(1, '\'');  // appended, not "'" + string: g++ 12's -Wrestrict misfires
     quoted += (out / name).string();
@@ -86,15 +87,24 @@ void plot_all(const fs::path& out, bool have_curve, const std::string& trajector
            file("finalists.csv") +
            " every ::1 using 3:4 with points pt 6 ps 1 title 'finalists', " + file("pareto.csv") +
            " every ::1 using 3:4 with linespoints lw 2 title 'Pareto front'\n");
+  // Left the path seen from above (equal axes, so that 0.1 m looks like 0.1 m), right its
+  // distance to the goal over time against the export rule's bound.
+  const std::string csv = file("trajectory.csv");
   plot(out, "trajectory",
-       header(out, "trajectory.png", "800,650") + "set title \"" + trajectory_title +
-           "\" noenhanced\nset xlabel 'x [m]'\nset ylabel 'y [m]'\nset zlabel 'z [m]'\n"
-           "set key top left\nsplot " +
-           file("trajectory.csv") + " every ::1 using 2:3:4 with lines lw 2 title 'policy', " +
-           file("trajectory.csv") +
-           " every ::1::1 using 2:3:4 with points pt 9 ps 2 title 'start', " +
-           file("trajectory.csv") +
-           " every 100::1 using 5:6:7 with points pt 7 ps 2.5 lc rgb 'red' title 'goal'\n");
+       header(out, "trajectory.png", "1200,520") + "set multiplot layout 1,2 title \"" +
+           trajectory_title +
+           "\" noenhanced\nset size ratio -1\nset xlabel 'x [m]'\nset ylabel 'y [m]'\n"
+           "set key bottom right\nplot " +
+           csv + " every ::1 using 2:3 with lines lw 2 title 'policy (top view)', " + csv +
+           " every ::1::1 using 2:3 with points pt 9 ps 2 title 'start', " + csv +
+           " every 100::1 using 5:6 with points pt 7 ps 2.5 lc rgb 'red' title 'goal'\n"
+           "set size noratio\nset xlabel 't [s]'\nset ylabel 'distance to the goal [m]'\n"
+           "set logscale y\nset key top right\nplot " +
+           csv +
+           " every ::1 using 1:(sqrt(($2-$5)**2 + ($3-$6)**2 + ($4-$7)**2)) with lines lw 2 "
+           "title 'policy', " +
+           std::to_string(hover_distance) +
+           " with lines dt 2 title 'export rule'\nunset multiplot\n");
 }
 
 namespace {

@@ -276,7 +276,7 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   std::snprintf(title, sizeof title, "%s (%ld params, %s): %.3f m over the last 5 s",
                 exported.arch.c_str(), static_cast<long>(exported.params), source.c_str(),
                 exported.metrics.at("distance_last_5s"));
-  plot_all(out, !probe.empty(), title);
+  plot_all(out, !probe.empty(), title, options.hover_distance);
   nasrl_examples::write_text(out / "results.json", results.dump(2) + "\n");
   std::printf("results in %s\n", out.c_str());
   return results;
