@@ -184,8 +184,9 @@ int main(int argc, char** argv) {
                  "at the one the search learned (search)")
       ->capture_default_str();
   app.add_option("--finetune-candidates", options.finetune_candidates,
-                 "at most this many candidates (the best finalist of each of the smallest size "
-                 "classes), until one meets the export rule")
+                 "at most this many candidates smaller than the GHN's rule pick (one-hidden-layer "
+                 "architectures, then the best finalist of each size class), until one meets the "
+                 "export rule")
       ->capture_default_str();
   app.add_option("--eval-envs", options.eval_envs, "environments of the evaluation")
       ->capture_default_str();

@@ -2,6 +2,7 @@
 // architecture, the paper's picks and the export rule, fine-tuning, the Table I baselines, the
 // exported header and results.json.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -189,9 +190,25 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   if (options.finetune_steps > 0) {
     int tried = 0;
     std::vector<std::string> candidates = options.finetune_archs;
-    if (candidates.empty())
+    if (candidates.empty()) {
+      const auto smaller_than_pick = [&](const eval::ArchitectureResult& row) {
+        return !ghn_pick || row.params < ghn_pick->params;
+      };
+      // One-hidden-layer architectures first, smallest first: no bottleneck layer narrower than
+      // their width, and the biased sampler trains each in ~57 % of the iterations, so they are
+      // the GHN's best-trained small starts. Then the best finalist of each size class.
+      std::vector<eval::ArchitectureResult> shallow;
+      for (const auto& row : evaluation.latest)
+        if (arch::Architecture::parse(row.arch).depth() == 1 && smaller_than_pick(row))
+          shallow.push_back(row);
+      std::sort(shallow.begin(), shallow.end(),
+                [](const auto& a, const auto& b) { return a.params < b.params; });
+      for (const auto& row : shallow) candidates.push_back(row.arch);
       for (const auto& leader : class_leaders(finalists, options.classes_per_octave))
-        if (!ghn_pick || leader.params < ghn_pick->params) candidates.push_back(leader.arch);
+        if (smaller_than_pick(leader) &&
+            std::find(candidates.begin(), candidates.end(), leader.arch) == candidates.end())
+          candidates.push_back(leader.arch);
+    }
     for (const auto& candidate_arch : candidates) {
       if (tried == options.finetune_candidates) break;
       ++tried;
