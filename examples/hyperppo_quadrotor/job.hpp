@@ -48,7 +48,7 @@ struct Options {
   double hover_distance = 0.25;
   double max_crash_rate = 0.05;
   long finetune_steps = 10'000'000;  // PPO steps on each fine-tuned candidate (0: none)
-  int finetune_candidates = 4;       // the best finalist of each of the smallest size classes
+  int finetune_candidates = 4;       // one-hidden-layer ones first, then the best per size class
   std::vector<std::string> finetune_archs;   // candidates by name instead, in this order
   std::string finetune_log_std = "initial";  // or "search" (rl::StartingLogStd)
   int eval_envs = 256;
