@@ -51,8 +51,7 @@ std::vector<eval::MetricLimit> hover_limits(const Options& options) {
 }
 
 bool hovers(const eval::ArchitectureResult& row, const Options& options) {
-  return row.metrics.at("distance_last_5s") <= options.hover_distance &&
-         row.metrics.at("crash") <= options.max_crash_rate;
+  return eval::within(row, hover_limits(options));
 }
 
 void validate(const Options& o) {

@@ -8,12 +8,14 @@
 #include <iostream>
 
 #include "../common/output_files.hpp"
+#include "../common/seed_stats.hpp"
 #include "job.hpp"
 #include "nasrl/core/error.hpp"
 
 namespace hyperppo_quadrotor {
 
 using namespace nasrl;
+using nasrl_examples::mean_std;
 using nasrl_examples::run_gnuplot;
 using nasrl_examples::write_text;
 
@@ -109,20 +111,6 @@ void plot_all(const fs::path& out, bool have_curve, const std::string& trajector
 
 namespace {
 
-std::string mean_std(const std::vector<double>& values, const char* format) {
-  double mean = 0;
-  for (double v : values) mean += v;
-  mean /= static_cast<double>(values.size());
-  double var = 0;
-  for (double v : values) var += (v - mean) * (v - mean);
-  const double std =
-      values.size() > 1 ? std::sqrt(var / static_cast<double>(values.size() - 1)) : 0;
-  char text[80];
-  const std::string both = std::string(format) + " ± " + format;
-  std::snprintf(text, sizeof text, both.c_str(), mean, std);
-  return text;
-}
-
 std::string cell(const nlohmann::json& row) {
   char text[120];
   std::snprintf(text, sizeof text, "%s (%ld): %.3f m, %.0f %%",
@@ -164,10 +152,9 @@ void write_seed_table(const std::vector<nlohmann::json>& results, const Options&
         static_cast<double>(counts.at("hovering_small_finalists").get<long>()));
     rule_met += exported.at("rule_met").get<bool>() ? 1 : 0;
   }
-  md += "| mean ± std | " + mean_std(best_distance, "%.3f") + " m | | | " +
-        mean_std(export_params, "%.0f") + " params, " + mean_std(export_distance, "%.3f") + " m, " +
-        mean_std(export_crash, "%.1f") + " % | " + mean_std(hovering, "%.1f") + " | " +
-        mean_std(small_hovering, "%.1f") + " | |\n";
+  md += "| mean ± std | " + mean_std(best_distance, 3) + " m | | | " + mean_std(export_params, 0) +
+        " params, " + mean_std(export_distance, 3) + " m, " + mean_std(export_crash, 1) + " % | " +
+        mean_std(hovering, 1) + " | " + mean_std(small_hovering, 1) + " | |\n";
   char line[200];
   std::snprintf(
       line, sizeof line,

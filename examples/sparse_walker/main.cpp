@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "../common/ppo_cli.hpp"
+#include "../common/seed_stats.hpp"
 #include "nasrl/env/bullet/walker.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/smoothness.hpp"
@@ -293,19 +294,8 @@ Curve read_columns(const fs::path& path, const std::string& x_name,
   return curve;
 }
 
-double mean_of(const std::vector<double>& values) {
-  double sum = 0;
-  for (double v : values) sum += v;
-  return values.empty() ? NAN : sum / static_cast<double>(values.size());
-}
-// Sample standard deviation across seeds (0 for a single seed).
-double std_of(const std::vector<double>& values) {
-  if (values.size() < 2) return 0.0;
-  const double mean = mean_of(values);
-  double squares = 0;
-  for (double v : values) squares += (v - mean) * (v - mean);
-  return std::sqrt(squares / static_cast<double>(values.size() - 1));
-}
+using nasrl_examples::mean_of;
+using nasrl_examples::std_of;
 
 // Mean over the seeds' curves, row by row (the runs of one study share their x values); rows up
 // to the shortest curve.

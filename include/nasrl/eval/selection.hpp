@@ -112,6 +112,17 @@ struct MetricLimit {
   double max = 0.0;    // the row meets the limit when metric <= max
 };
 
+// Whether every limited metric of `row` is within its limit; a missing metric is an error.
+inline bool within(const ArchitectureResult& row, const std::vector<MetricLimit>& limits) {
+  for (const auto& limit : limits) {
+    const auto found = row.metrics.find(limit.metric);
+    core::require(found != row.metrics.end(), "within: architecture ", row.arch, " has no metric '",
+                  limit.metric, "'");
+    if (!(found->second <= limit.max)) return false;
+  }
+  return true;
+}
+
 // The fewest-parameter row (ties: higher return, then lower index) whose every limited metric is
 // within its limit. Throws when none is, naming the row that came closest (the smallest largest
 // ratio metric / max).
@@ -137,7 +148,7 @@ inline const ArchitectureResult& smallest_within(const ResultTable& table,
   double closest_ratio = 0.0;
   for (const auto& row : table) {
     const double ratio = worst_ratio(row);
-    if (ratio <= 1.0 && (pick == nullptr || detail::smaller(row, *pick))) pick = &row;
+    if (within(row, limits) && (pick == nullptr || detail::smaller(row, *pick))) pick = &row;
     if (closest == nullptr || ratio < closest_ratio) {
       closest = &row;
       closest_ratio = ratio;
