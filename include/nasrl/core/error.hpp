@@ -74,21 +74,24 @@ class MessagePart {
   void (*format_other_)(std::ostream&, const void*) = nullptr;
 };
 
-[[noreturn]] inline void fail_with(std::initializer_list<MessagePart> parts) {
+[[noreturn, gnu::cold, gnu::noinline]] inline void fail_with(
+    std::initializer_list<MessagePart> parts) {
   std::ostringstream message;
   for (const MessagePart& part : parts) message << part;
   throw Error(message.str());
 }
 
 // Builds a message from streamable parts: fail("Dense: input has ", r, " rows, expected ", n).
+// Out of line and cold: a failed check costs its callers one call, not the message's parts.
 template <class... Parts>
-[[noreturn]] void fail(const Parts&... parts) {
+[[noreturn, gnu::cold, gnu::noinline]] void fail(const Parts&... parts) {
   fail_with({MessagePart(parts)...});
 }
 
 template <class... Parts>
 void require(bool condition, const Parts&... parts) {
-  if (!condition) fail_with({MessagePart(parts)...});
+  if (!condition) [[unlikely]]
+    fail(parts...);
 }
 
 }  // namespace core

@@ -14,6 +14,7 @@
 // tile row needs are one contiguous block.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <span>
 #include <vector>
@@ -23,6 +24,7 @@
 #include "nasrl/core/param.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/ghn/config.hpp"
+#include "nasrl/nn/loops.hpp"
 
 namespace nasrl::ghn {
 
@@ -58,7 +60,9 @@ class WeightDecoder {
   static constexpr int d2 = Config.decoder_features;
   static constexpr Index tile = Config.max_tile;
   // Dynamic storage (sizes from Config at run time): every GhnConfig shares one set of Eigen
-  // kernels; only the hot per-column loops keep compile-time sizes.
+  // kernels. The per-column loops use stack buffers of compile-time length seen through dynamic
+  // maps: fixed-size Eigen vectors of 128 or 256 entries would be unrolled into hundreds of
+  // instantiations in every program that trains a GHN.
   using Nodes = Matrix<Scalar>;
   using Features = Matrix<Scalar>;
 
@@ -104,10 +108,10 @@ class WeightDecoder {
   const Features& features(const Nodes& nodes, Workspace& ws) const {
     ws.hidden.resize(d1, nodes.cols());
     ws.hidden.noalias() = weight1.value * nodes;
-    ws.hidden = (ws.hidden.colwise() + bias1.value.col(0)).cwiseMax(Scalar(0));
+    nn::loops::add_bias_relu(ws.hidden, bias1.value.data());
     ws.features.resize(d2, nodes.cols());
     ws.features.noalias() = weight2.value * ws.hidden;
-    ws.features = (ws.features.colwise() + bias2.value.col(0)).cwiseMax(Scalar(0));
+    nn::loops::add_bias_relu(ws.features, bias2.value.data());
     ws.row.resize(tile);
     return ws.features;
   }
@@ -121,7 +125,8 @@ class WeightDecoder {
   template <class FeaturesOf, class TargetOf>
   void decode(std::size_t groups, FeaturesOf&& features_of, TargetOf&& target_of, Index row_begin,
               Index row_end) const {
-    Matrix<Scalar, tile, 1> row;
+    std::array<Scalar, static_cast<std::size_t>(tile)> row_storage;
+    Eigen::Map<Vector<Scalar>> row(row_storage.data(), tile);
     for (Index r = row_begin; r < row_end; ++r)
       for (std::size_t m = 0; m < groups; ++m) {
         const auto& features = features_of(m);
@@ -262,8 +267,9 @@ class WeightDecoder {
       core::require(records.size() - at >= length,
                     "WeightDecoder::apply_factored: record at value ", at, " needs ", length,
                     " values, ", records.size() - at, " left");
-      const Matrix<Scalar, d2, 1> features =
-          scale * Eigen::Map<const Matrix<Scalar, d2, 1>>(records.data() + at + 2);
+      std::array<Scalar, static_cast<std::size_t>(d2)> features_storage;
+      Eigen::Map<Vector<Scalar>> features(features_storage.data(), d2);
+      features = scale * Eigen::Map<const Vector<Scalar>>(records.data() + at + 2, d2);
       for (Index r = 0; r < rows; ++r) {
         const Eigen::Map<const Vector<Scalar>> row(records.data() + at + 2 + d2 + r * cols, cols);
         out_weight.grad.middleCols(r * tile, cols).noalias() += features * row.transpose();
@@ -293,14 +299,14 @@ class WeightDecoder {
   // From feature_grad (all nodes) to dL/dnodes in g.input_grad; accumulates the first two
   // Linears' gradients.
   void backward_features(const Nodes& nodes, const Workspace& ws, GradWorkspace& g) {
-    g.feature_grad.array() *= (ws.features.array() > Scalar(0)).template cast<Scalar>();
+    nn::loops::relu_backward(g.feature_grad, ws.features);
     weight2.grad.noalias() += g.feature_grad * ws.hidden.transpose();
-    bias2.grad.col(0) += g.feature_grad.rowwise().sum();
+    nn::loops::add_row_sums(g.feature_grad, bias2.grad.data());
     g.hidden_grad.resize(d1, nodes.cols());
     g.hidden_grad.noalias() = weight2.value.transpose() * g.feature_grad;
-    g.hidden_grad.array() *= (ws.hidden.array() > Scalar(0)).template cast<Scalar>();
+    nn::loops::relu_backward(g.hidden_grad, ws.hidden);
     weight1.grad.noalias() += g.hidden_grad * nodes.transpose();
-    bias1.grad.col(0) += g.hidden_grad.rowwise().sum();
+    nn::loops::add_row_sums(g.hidden_grad, bias1.grad.data());
     g.input_grad.resize(hid, nodes.cols());
     g.input_grad.noalias() = weight1.value.transpose() * g.hidden_grad;
   }
@@ -333,14 +339,15 @@ class WeightDecoder {
   // row's d2 x T block (128 KiB by default, from L2) twice per layer. Per output the sums run
   // over the layers in (m, l) order, as apply_factored's do.
   void accumulate_tile_row(Index r, GradWorkspace& g, Index active, bool with_weights) {
-    using Column = Matrix<Scalar, d2, 1>;
+    using Column = Eigen::Map<const Vector<Scalar>>;
     Index width = 0;
     for (Index a = 0; a < active; ++a)
       width = std::max(width, g.layers[g.active[static_cast<std::size_t>(a)]].cols);
-    Column weight_grad;
+    std::array<Scalar, static_cast<std::size_t>(d2)> weight_grad_storage;
+    Eigen::Map<Vector<Scalar>> weight_grad(weight_grad_storage.data(), d2);
     for (Index j = 0; j < width; ++j) {
       const Index column = r * tile + j;
-      const Eigen::Map<const Column> weights(out_weight.value.col(column).data());
+      const Column weights(out_weight.value.col(column).data(), d2);
       Scalar bias_grad = out_bias.grad(column, 0);
       if (with_weights) weight_grad = out_weight.grad.col(column);
       for (Index a = 0; a < active; ++a) {
@@ -348,10 +355,10 @@ class WeightDecoder {
         if (j >= layer.cols) continue;
         const Scalar x = g.tile_rows(j, a);
         if (with_weights) {
-          weight_grad += x * Eigen::Map<const Column>(layer.features);
+          weight_grad += x * Column(layer.features, d2);
           bias_grad += x;
         }
-        Eigen::Map<Column>(layer.feature_grad) += x * weights;
+        Eigen::Map<Vector<Scalar>>(layer.feature_grad, d2) += x * weights;
       }
       if (!with_weights) continue;
       out_weight.grad.col(column) = weight_grad;
@@ -401,29 +408,25 @@ class BiasDecoder {
   void features(const Nodes& nodes, Workspace& ws) const {
     ws.hidden.resize(db, nodes.cols());
     ws.hidden.noalias() = weight1.value * nodes;
-    ws.hidden = (ws.hidden.colwise() + bias1.value.col(0)).cwiseMax(Scalar(0));
+    nn::loops::add_bias_relu(ws.hidden, bias1.value.data());
     ws.values.resize(tile, nodes.cols());
   }
 
   template <class Target>
   void decode(Index node, Workspace& ws, Target& target) const {
     const Index n = std::min<Index>(target.size(), tile);
-    auto values = ws.values.col(node).head(n);
-    values.noalias() = out_weight.value.middleCols(tile, n).transpose() * ws.hidden.col(node);
-    values += out_bias.value.col(0).segment(tile, n);
-    values = (Scalar(0.2) * values.array()).tanh().matrix();
-    scatter(values, target);
+    for (Index j = 0; j < n; ++j)
+      ws.values(j, node) = std::tanh(Scalar(0.2) * output(ws.hidden.col(node).data(), tile + j));
+    scatter(ws.values.col(node), target);
   }
 
   template <class Target>
   void decode_full(Index node, Workspace& ws, Target& target) const {
     ws.full.resize(2 * tile);
-    ws.full.noalias() = out_weight.value.transpose() * ws.hidden.col(node);
-    ws.full += out_bias.value.col(0);
+    for (Index j = 0; j < 2 * tile; ++j) ws.full(j) = output(ws.hidden.col(node).data(), j);
     const Index n = std::min<Index>(target.size(), tile);
-    auto values = ws.values.col(node).head(n);
-    values = (Scalar(0.2) * ws.full.segment(tile, n).array()).tanh().matrix();
-    scatter(values, target);
+    for (Index j = 0; j < n; ++j) ws.values(j, node) = std::tanh(Scalar(0.2) * ws.full(tile + j));
+    scatter(ws.values.col(node), target);
   }
 
   // Sizes the gradient workspace for `nodes` bias nodes; call before backward_block.
@@ -435,17 +438,26 @@ class BiasDecoder {
     const Index n = std::min<Index>(target_grad.size(), tile);
     g.row.setZero(tile);
     for (Index j = 0; j < target_grad.size(); ++j) g.row(j % tile) += target_grad(j);
-    auto du = g.row.head(n);
-    du.array() *= Scalar(0.2) * (1 - ws.values.col(node).head(n).array().square());
-    out_weight.grad.middleCols(tile, n).noalias() += ws.hidden.col(node) * du.transpose();
-    out_bias.grad.col(0).segment(tile, n) += du;
-    g.hidden_grad.col(node).noalias() = out_weight.value.middleCols(tile, n) * du;
+    const Scalar* hidden = ws.hidden.col(node).data();
+    const Scalar* values = ws.values.col(node).data();
+    Scalar* hidden_grad = g.hidden_grad.col(node).data();
+    std::fill(hidden_grad, hidden_grad + db, Scalar(0));
+    for (Index j = 0; j < n; ++j) {
+      const Scalar du = g.row(j) * Scalar(0.2) * (Scalar(1) - values[j] * values[j]);
+      Scalar* weight_grad = out_weight.grad.col(tile + j).data();
+      const Scalar* weights = out_weight.value.col(tile + j).data();
+      for (Index k = 0; k < db; ++k) {
+        weight_grad[k] += hidden[k] * du;
+        hidden_grad[k] += weights[k] * du;
+      }
+      out_bias.grad(tile + j, 0) += du;
+    }
   }
 
   void backward_features(const Nodes& nodes, const Workspace& ws, GradWorkspace& g) {
-    g.hidden_grad.array() *= (ws.hidden.array() > Scalar(0)).template cast<Scalar>();
+    nn::loops::relu_backward(g.hidden_grad, ws.hidden);
     weight1.grad.noalias() += g.hidden_grad * nodes.transpose();
-    bias1.grad.col(0) += g.hidden_grad.rowwise().sum();
+    nn::loops::add_row_sums(g.hidden_grad, bias1.grad.data());
     g.input_grad.resize(hid, nodes.cols());
     g.input_grad.noalias() = weight1.value.transpose() * g.hidden_grad;
   }
@@ -465,6 +477,14 @@ class BiasDecoder {
   core::Param<Scalar, Dynamic, 1> out_bias;  // 2*tile
 
  private:
+  // Output j of the last Linear for the hidden activations of one node.
+  Scalar output(const Scalar* hidden, Index j) const {
+    const Scalar* weights = out_weight.value.col(j).data();
+    Scalar sum = 0;
+    for (Index k = 0; k < db; ++k) sum += weights[k] * hidden[k];
+    return sum + out_bias.value(j, 0);
+  }
+
   template <class Values, class Target>
   static void scatter(const Values& values, Target& target) {
     for (Index j = 0; j < target.size(); ++j) target(j) = values(j % tile);

@@ -12,6 +12,7 @@
 // forward() is const and keeps everything backward() needs in the caller's Workspace; backward()
 // only reads that Workspace and accumulates into the parameter gradients.
 
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -79,8 +80,9 @@ class GatedGnn {
     ws.states.resize(Hid, static_cast<Index>(n));
     for (std::size_t v = 0; v < n; ++v) {
       ws.features[v] = static_cast<Scalar>(graph.feature(v)) * feature_scale;
-      ws.states.col(static_cast<Index>(v)) =
-          embed_weight.value.col(0) * ws.features[v] + embed_bias.value.col(0);
+      Scalar* state = ws.states.col(static_cast<Index>(v)).data();
+      for (Index i = 0; i < Hid; ++i)
+        state[i] = embed_weight.value(i, 0) * ws.features[v] + embed_bias.value(i, 0);
     }
     ws.num_steps = static_cast<std::size_t>(Rounds) * 2 * (n - 1);
     if (ws.steps.size() < ws.num_steps) ws.steps.resize(ws.num_steps);
@@ -97,26 +99,7 @@ class GatedGnn {
   void backward(const Eigen::MatrixBase<Derived>& output_grad, const Workspace& ws,
                 GradWorkspace& g) {
     g.state_grad = norm.backward(output_grad, ws.norm, g.norm);
-    for (std::size_t k = ws.num_steps; k-- > 0;) {
-      const Step& s = ws.steps[k];
-      const auto v = static_cast<Index>(s.node);
-      const auto& dx = gru.backward(g.state_grad.col(v), s.gru, g.gru);
-      g.state_grad.col(v) = g.gru.hidden_grad;
-      g.message_grad =
-          dx.col(0).cwiseProduct((s.message.array() > Scalar(0)).matrix().template cast<Scalar>());
-      message_weight2.grad.noalias() += g.message_grad * s.hidden.transpose();
-      message_bias2.grad += g.message_grad;
-      g.hidden_grad.noalias() = message_weight2.value.transpose() * g.message_grad;
-      g.hidden_grad.array() *= (s.hidden.array() > Scalar(0)).template cast<Scalar>();
-      message_weight1.grad.noalias() += g.hidden_grad * s.source_state.transpose();
-      message_bias1.grad += g.hidden_grad;
-      g.state_grad.col(static_cast<Index>(s.source)).noalias() +=
-          message_weight1.value.transpose() * g.hidden_grad;
-    }
-    for (std::size_t v = 0; v < ws.features.size(); ++v) {
-      embed_weight.grad.col(0) += g.state_grad.col(static_cast<Index>(v)) * ws.features[v];
-      embed_bias.grad.col(0) += g.state_grad.col(static_cast<Index>(v));
-    }
+    backward_steps(ws, g);
   }
 
   template <class F>
@@ -150,16 +133,67 @@ class GatedGnn {
     self.norm.visit_params(f);
   }
 
+  // The message MLP and the embedding are Hid x Hid loops over plain storage: Eigen expressions
+  // of vectors this short cost more to instantiate (in every program that trains a GHN) than
+  // they save at run time.
   void step(std::size_t node, std::size_t source, States& states, Step& s) const {
     s.node = node;
     s.source = source;
     s.source_state = states.col(static_cast<Index>(source));
-    s.hidden.noalias() = message_weight1.value * s.source_state;
-    s.hidden = (s.hidden + message_bias1.value).cwiseMax(Scalar(0));
-    s.message.noalias() = message_weight2.value * s.hidden;
-    s.message = (s.message + message_bias2.value).cwiseMax(Scalar(0));
+    linear_relu(message_weight1, message_bias1, s.source_state, s.hidden);
+    linear_relu(message_weight2, message_bias2, s.hidden, s.message);
     states.col(static_cast<Index>(node)) =
         gru.forward(s.message, states.col(static_cast<Index>(node)), s.gru);
+  }
+
+  // y = max(W x + b, 0).
+  static void linear_relu(const core::Param<Scalar>& weight,
+                          const core::Param<Scalar, Dynamic, 1>& bias, const State& x, State& y) {
+    y = bias.value;
+    for (Index k = 0; k < Hid; ++k)
+      for (Index i = 0; i < Hid; ++i) y[i] += weight.value(i, k) * x[k];
+    for (Index i = 0; i < Hid; ++i) y[i] = std::max(y[i], Scalar(0));
+  }
+
+  // From dy (the gradient at the output of a linear_relu step, given its input x and output y):
+  // accumulates the weight and bias gradients, overwrites dy by the pre-activation gradient and
+  // adds W^T times it into dx.
+  static void linear_relu_backward(core::Param<Scalar>& weight,
+                                   core::Param<Scalar, Dynamic, 1>& bias, const State& x,
+                                   const State& y, State& dy, Scalar* dx) {
+    for (Index i = 0; i < Hid; ++i)
+      if (!(y[i] > Scalar(0))) dy[i] = Scalar(0);
+    for (Index k = 0; k < Hid; ++k) {
+      Scalar sum = 0;
+      for (Index i = 0; i < Hid; ++i) {
+        weight.grad(i, k) += dy[i] * x[k];
+        sum += weight.value(i, k) * dy[i];
+      }
+      dx[k] += sum;
+    }
+    for (Index i = 0; i < Hid; ++i) bias.grad(i, 0) += dy[i];
+  }
+
+  void backward_steps(const Workspace& ws, GradWorkspace& g) {
+    for (std::size_t k = ws.num_steps; k-- > 0;) {
+      const Step& s = ws.steps[k];
+      const auto v = static_cast<Index>(s.node);
+      const auto& dx = gru.backward(g.state_grad.col(v), s.gru, g.gru);
+      g.state_grad.col(v) = g.gru.hidden_grad;
+      g.message_grad = dx.col(0);
+      g.hidden_grad.setZero(Hid);
+      linear_relu_backward(message_weight2, message_bias2, s.hidden, s.message, g.message_grad,
+                           g.hidden_grad.data());
+      linear_relu_backward(message_weight1, message_bias1, s.source_state, s.hidden, g.hidden_grad,
+                           g.state_grad.col(static_cast<Index>(s.source)).data());
+    }
+    for (std::size_t v = 0; v < ws.features.size(); ++v) {
+      const Scalar* grad = g.state_grad.col(static_cast<Index>(v)).data();
+      for (Index i = 0; i < Hid; ++i) {
+        embed_weight.grad(i, 0) += grad[i] * ws.features[v];
+        embed_bias.grad(i, 0) += grad[i];
+      }
+    }
   }
 };
 

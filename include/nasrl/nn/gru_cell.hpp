@@ -14,7 +14,6 @@
 
 #include "nasrl/core/init.hpp"
 #include "nasrl/core/rng.hpp"
-#include "nasrl/nn/activation.hpp"
 #include "nasrl/nn/layer.hpp"
 
 namespace nasrl::nn {
@@ -78,25 +77,9 @@ class GRUCell {
     require_rows(h, hidden_size(), "GRUCell::forward (hidden state)");
     core::require(x.cols() == h.cols(), "GRUCell::forward: input batch has ", x.cols(),
                   " columns, hidden state has ", h.cols(), ", expected equal batch sizes");
-    const Index hid = hidden_size();
-    const Index n = x.cols();
     ws.input = x;
     ws.hidden = h;
-    ws.input_gates.resize(3 * hid, n);
-    ws.hidden_gates.resize(3 * hid, n);
-    ws.input_gates.noalias() = weight_ih.value * ws.input;
-    ws.input_gates.colwise() += bias_ih.value.col(0);
-    ws.hidden_gates.noalias() = weight_hh.value * ws.hidden;
-    ws.hidden_gates.colwise() += bias_hh.value.col(0);
-    ws.reset = Sigmoid::apply((ws.input_gates.topRows(hid) + ws.hidden_gates.topRows(hid)).array());
-    ws.update = Sigmoid::apply(
-        (ws.input_gates.middleRows(hid, hid) + ws.hidden_gates.middleRows(hid, hid)).array());
-    ws.candidate = (ws.input_gates.bottomRows(hid).array() +
-                    ws.reset.array() * ws.hidden_gates.bottomRows(hid).array())
-                       .tanh();
-    ws.output =
-        ((1 - ws.update.array()) * ws.candidate.array() + ws.update.array() * ws.hidden.array())
-            .matrix();
+    forward_gates(ws);
     return ws.output;
   }
 
@@ -110,32 +93,9 @@ class GRUCell {
     core::require(dh_next.rows() == hid && dh_next.cols() == n, "GRUCell::backward: gradient is ",
                   dh_next.rows(), "x", dh_next.cols(), ", expected ", hid, "x", n,
                   " (the shape of the last forward output)");
-    const auto dh = dh_next.array();
-    const auto r = ws.reset.array();
-    const auto z = ws.update.array();
-    const auto c = ws.candidate.array();
-    auto& g = grad_ws;
-    g.input_gates_grad.resize(3 * hid, n);
-    g.hidden_gates_grad.resize(3 * hid, n);
-    auto candidate_pre = g.input_gates_grad.bottomRows(hid).array();
-    candidate_pre = dh * (1 - z) * (1 - c.square());
-    g.hidden_gates_grad.bottomRows(hid).array() = candidate_pre * r;
-    g.input_gates_grad.topRows(hid).array() =
-        candidate_pre * ws.hidden_gates.bottomRows(hid).array() * r * (1 - r);
-    g.input_gates_grad.middleRows(hid, hid).array() = dh * (ws.hidden.array() - c) * z * (1 - z);
-    g.hidden_gates_grad.topRows(2 * hid) = g.input_gates_grad.topRows(2 * hid);
-
-    weight_ih.grad.noalias() += g.input_gates_grad * ws.input.transpose();
-    bias_ih.grad.col(0) += g.input_gates_grad.rowwise().sum();
-    weight_hh.grad.noalias() += g.hidden_gates_grad * ws.hidden.transpose();
-    bias_hh.grad.col(0) += g.hidden_gates_grad.rowwise().sum();
-
-    g.input_grad.resize(input_size(), n);
-    g.input_grad.noalias() = weight_ih.value.transpose() * g.input_gates_grad;
-    g.hidden_grad.resize(hid, n);
-    g.hidden_grad = (dh * z).matrix();
-    g.hidden_grad.noalias() += weight_hh.value.transpose() * g.hidden_gates_grad;
-    return g.input_grad;
+    grad_ws.hidden_grad = dh_next;  // dL/dh' for now; backward_gates turns it into dL/dh
+    backward_gates(ws, grad_ws);
+    return grad_ws.input_grad;
   }
 
   template <class DerivedX, class DerivedH>
@@ -171,6 +131,77 @@ class GRUCell {
   core::Param<Scalar, Dynamic, 1> bias_hh;
 
  private:
+  static Scalar sigmoid(Scalar x) { return Scalar(1) / (Scalar(1) + std::exp(-x)); }
+
+  // The gates from ws.input and ws.hidden. Element-wise work is written as loops over plain
+  // matrices: Eigen expressions of a dozen distinct types cost every program that trains a GHN
+  // hundreds of template instantiations, for vectors of 16 entries.
+  void forward_gates(Workspace& ws) const {
+    const Index hid = hidden_size();
+    const Index n = ws.input.cols();
+    ws.input_gates.resize(3 * hid, n);
+    ws.hidden_gates.resize(3 * hid, n);
+    ws.input_gates.noalias() = weight_ih.value * ws.input;
+    ws.hidden_gates.noalias() = weight_hh.value * ws.hidden;
+    for (auto* m : {&ws.reset, &ws.update, &ws.candidate, &ws.output}) m->resize(hid, n);
+    const Scalar* b_ih = bias_ih.value.data();
+    const Scalar* b_hh = bias_hh.value.data();
+    for (Index j = 0; j < n; ++j) {
+      Scalar* in_gates = ws.input_gates.col(j).data();
+      Scalar* hid_gates = ws.hidden_gates.col(j).data();
+      for (Index i = 0; i < 3 * hid; ++i) {
+        in_gates[i] += b_ih[i];
+        hid_gates[i] += b_hh[i];
+      }
+      for (Index i = 0; i < hid; ++i) {
+        const Scalar r = sigmoid(in_gates[i] + hid_gates[i]);
+        const Scalar z = sigmoid(in_gates[hid + i] + hid_gates[hid + i]);
+        const Scalar c = std::tanh(in_gates[2 * hid + i] + r * hid_gates[2 * hid + i]);
+        ws.reset(i, j) = r;
+        ws.update(i, j) = z;
+        ws.candidate(i, j) = c;
+        ws.output(i, j) = (Scalar(1) - z) * c + z * ws.hidden(i, j);
+      }
+    }
+  }
+
+  // From dL/dh' in g.hidden_grad: the gate gradients, the parameter gradients, dL/dx in
+  // g.input_grad and dL/dh in g.hidden_grad.
+  void backward_gates(const Workspace& ws, GradWorkspace& g) {
+    const Index hid = hidden_size();
+    const Index n = ws.output.cols();
+    g.input_gates_grad.resize(3 * hid, n);
+    g.hidden_gates_grad.resize(3 * hid, n);
+    for (Index j = 0; j < n; ++j) {
+      Scalar* in_grad = g.input_gates_grad.col(j).data();
+      Scalar* hid_grad = g.hidden_gates_grad.col(j).data();
+      for (Index i = 0; i < hid; ++i) {
+        const Scalar dh = g.hidden_grad(i, j);
+        const Scalar r = ws.reset(i, j);
+        const Scalar z = ws.update(i, j);
+        const Scalar c = ws.candidate(i, j);
+        const Scalar candidate_pre = dh * (Scalar(1) - z) * (Scalar(1) - c * c);
+        in_grad[2 * hid + i] = candidate_pre;
+        hid_grad[2 * hid + i] = candidate_pre * r;
+        in_grad[i] = candidate_pre * ws.hidden_gates(2 * hid + i, j) * r * (Scalar(1) - r);
+        in_grad[hid + i] = dh * (ws.hidden(i, j) - c) * z * (Scalar(1) - z);
+        hid_grad[i] = in_grad[i];
+        hid_grad[hid + i] = in_grad[hid + i];
+        g.hidden_grad(i, j) = dh * z;
+      }
+    }
+    weight_ih.grad.noalias() += g.input_gates_grad * ws.input.transpose();
+    weight_hh.grad.noalias() += g.hidden_gates_grad * ws.hidden.transpose();
+    for (Index j = 0; j < n; ++j)
+      for (Index i = 0; i < 3 * hid; ++i) {
+        bias_ih.grad(i, 0) += g.input_gates_grad(i, j);
+        bias_hh.grad(i, 0) += g.hidden_gates_grad(i, j);
+      }
+    g.input_grad.resize(input_size(), n);
+    g.input_grad.noalias() = weight_ih.value.transpose() * g.input_gates_grad;
+    g.hidden_grad.noalias() += weight_hh.value.transpose() * g.hidden_gates_grad;
+  }
+
   Workspace workspace_;
   GradWorkspace grad_workspace_;
 };

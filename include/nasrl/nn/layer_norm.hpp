@@ -48,19 +48,8 @@ class LayerNorm {
   template <class Derived>
   const BatchType& forward(const Eigen::MatrixBase<Derived>& x, Workspace& ws) const {
     require_rows(x, input_size(), "LayerNorm::forward");
-    const Index n = x.cols();
-    ws.normalized.resize(input_size(), n);
-    ws.inv_std.resize(1, n);
-    ws.output.resize(input_size(), n);
-    for (Index j = 0; j < n; ++j) {
-      const Scalar mean = x.col(j).mean();
-      ws.normalized.col(j) = x.col(j).array() - mean;
-      const Scalar variance = ws.normalized.col(j).squaredNorm() / Scalar(input_size());
-      ws.inv_std(j) = Scalar(1) / std::sqrt(variance + Scalar(epsilon));
-      ws.normalized.col(j) *= ws.inv_std(j);
-    }
-    ws.output = (ws.normalized.array().colwise() * gain.value.col(0).array()).colwise() +
-                bias.value.col(0).array();
+    ws.normalized = x;
+    normalize(ws);
     return ws.output;
   }
 
@@ -72,20 +61,8 @@ class LayerNorm {
                   "LayerNorm::backward: gradient is ", dy.rows(), "x", dy.cols(), ", expected ",
                   input_size(), "x", ws.normalized.cols(),
                   " (the shape of the last forward output)");
-    gain.grad.col(0) += (dy.array() * ws.normalized.array()).rowwise().sum().matrix();
-    bias.grad.col(0) += dy.rowwise().sum();
-    const Index n = dy.cols();
-    const Scalar inv_dim = Scalar(1) / Scalar(input_size());
-    grad_ws.input_grad.resize(input_size(), n);
-    for (Index j = 0; j < n; ++j) {
-      // d(normalized) = g * dy; dx = inv_std * (dn - mean(dn) - normalized * mean(dn * normalized))
-      grad_ws.input_grad.col(j) = gain.value.col(0).cwiseProduct(dy.col(j));
-      const Scalar mean_grad = grad_ws.input_grad.col(j).sum() * inv_dim;
-      const Scalar mean_grad_dot = grad_ws.input_grad.col(j).dot(ws.normalized.col(j)) * inv_dim;
-      grad_ws.input_grad.col(j) = ws.inv_std(j) * (grad_ws.input_grad.col(j).array() - mean_grad -
-                                                   ws.normalized.col(j).array() * mean_grad_dot)
-                                                      .matrix();
-    }
+    grad_ws.input_grad = dy;  // dL/dy for now; backward_columns turns it into dL/dx
+    backward_columns(ws, grad_ws);
     return grad_ws.input_grad;
   }
 
@@ -113,6 +90,56 @@ class LayerNorm {
   core::Param<Scalar, Dynamic, 1> bias;
 
  private:
+  // Loops over plain matrices rather than Eigen expressions: the columns are short (the GHN's 16
+  // features) and every distinct expression would be instantiated in every program using it.
+  void normalize(Workspace& ws) const {
+    const Index dim = input_size();
+    const Index n = ws.normalized.cols();
+    ws.inv_std.resize(1, n);
+    ws.output.resize(dim, n);
+    for (Index j = 0; j < n; ++j) {
+      Scalar* column = ws.normalized.col(j).data();
+      Scalar sum = 0;
+      for (Index i = 0; i < dim; ++i) sum += column[i];
+      const Scalar mean = sum / Scalar(dim);
+      Scalar squares = 0;
+      for (Index i = 0; i < dim; ++i) {
+        column[i] -= mean;
+        squares += column[i] * column[i];
+      }
+      const Scalar inv_std = Scalar(1) / std::sqrt(squares / Scalar(dim) + Scalar(epsilon));
+      ws.inv_std(j) = inv_std;
+      for (Index i = 0; i < dim; ++i) {
+        column[i] *= inv_std;
+        ws.output(i, j) = column[i] * gain.value(i, 0) + bias.value(i, 0);
+      }
+    }
+  }
+
+  // From dL/dy in g.input_grad to dL/dx there, accumulating dL/dgain and dL/dbias.
+  // d(normalized) = g * dy; dx = inv_std * (dn - mean(dn) - normalized * mean(dn * normalized)).
+  void backward_columns(const Workspace& ws, GradWorkspace& g) {
+    const Index dim = input_size();
+    const Index n = ws.normalized.cols();
+    for (Index j = 0; j < n; ++j) {
+      Scalar* column = g.input_grad.col(j).data();
+      const Scalar* normalized = ws.normalized.col(j).data();
+      Scalar sum = 0;
+      Scalar dot = 0;
+      for (Index i = 0; i < dim; ++i) {
+        gain.grad(i, 0) += column[i] * normalized[i];
+        bias.grad(i, 0) += column[i];
+        column[i] *= gain.value(i, 0);
+        sum += column[i];
+        dot += column[i] * normalized[i];
+      }
+      const Scalar mean_grad = sum / Scalar(dim);
+      const Scalar mean_grad_dot = dot / Scalar(dim);
+      for (Index i = 0; i < dim; ++i)
+        column[i] = ws.inv_std(j) * (column[i] - mean_grad - normalized[i] * mean_grad_dot);
+    }
+  }
+
   Workspace workspace_;
   GradWorkspace grad_workspace_;
 };

@@ -34,8 +34,12 @@ class RunningNorm {
   [[nodiscard]] double clip() const { return clip_; }
   [[nodiscard]] const Vector<double>& mean() const { return mean_; }
   [[nodiscard]] Vector<double> variance() const {
-    return count_ > 0 ? Vector<double>(m2_ / count_) : Vector<double>::Ones(size());
+    Vector<double> result(size());
+    for (Index i = 0; i < size(); ++i) result[i] = variance(i);
+    return result;
   }
+  // Entry i of variance(), without a vector.
+  [[nodiscard]] double variance(Index i) const { return count_ > 0 ? m2_[i] / count_ : 1.0; }
 
   // Adds the columns of `batch` (size x B) to the statistics.
   template <class Derived>
@@ -43,11 +47,8 @@ class RunningNorm {
     core::require(batch.rows() == size(), "RunningNorm::update: batch has ", batch.rows(),
                   " rows, expected ", size());
     if (batch.cols() == 0) return;
-    const auto n = static_cast<double>(batch.cols());
-    const Vector<double> batch_mean = batch.template cast<double>().rowwise().mean();
-    const Vector<double> batch_m2 =
-        (batch.template cast<double>().colwise() - batch_mean).rowwise().squaredNorm();
-    merge(batch_mean, batch_m2, n);
+    batch_statistics(batch);
+    merge_raw(batch_mean_.data(), batch_m2_.data(), static_cast<double>(batch.cols()));
   }
 
   // Adds the columns of every rank's `batch` (a collective): the statistics become those of the
@@ -64,18 +65,15 @@ class RunningNorm {
     mine_.assign(static_cast<std::size_t>(stride), 0.0);
     all_.resize(static_cast<std::size_t>(stride * comm.size()));
     if (batch.cols() > 0) {
-      const Vector<double> batch_mean = batch.template cast<double>().rowwise().mean();
-      const Vector<double> batch_m2 =
-          (batch.template cast<double>().colwise() - batch_mean).rowwise().squaredNorm();
+      batch_statistics(batch);
       mine_[0] = static_cast<double>(batch.cols());
-      std::copy(batch_mean.data(), batch_mean.data() + size(), mine_.begin() + 1);
-      std::copy(batch_m2.data(), batch_m2.data() + size(), mine_.begin() + 1 + size());
+      std::copy(batch_mean_.begin(), batch_mean_.end(), mine_.begin() + 1);
+      std::copy(batch_m2_.begin(), batch_m2_.end(), mine_.begin() + 1 + size());
     }
     comm.allgather(mine_, all_);
     for (int r = 0; r < comm.size(); ++r) {
       const double* part = all_.data() + r * stride;
-      merge(Eigen::Map<const Vector<double>>(part + 1, size()),
-            Eigen::Map<const Vector<double>>(part + 1 + size(), size()), part[0]);
+      merge_raw(part + 1, part + 1 + size(), part[0]);
     }
   }
 
@@ -98,8 +96,7 @@ class RunningNorm {
     count_ = base.count_;
     for (int r = 0; r < comm.size(); ++r) {
       const double* part = all_.data() + r * stride;
-      merge(Eigen::Map<const Vector<double>>(part + 1, size()),
-            Eigen::Map<const Vector<double>>(part + 1 + size(), size()), part[0]);
+      merge_raw(part + 1, part + 1 + size(), part[0]);
     }
   }
 
@@ -115,12 +112,7 @@ class RunningNorm {
     core::require(other_mean.size() == size() && other_m2.size() == size(),
                   "RunningNorm::merge: statistics of size ", other_mean.size(), ", expected ",
                   size());
-    if (other_count <= 0) return;
-    const double total = count_ + other_count;
-    const Vector<double> delta = other_mean - mean_;
-    mean_ += delta * (other_count / total);
-    m2_ += other_m2 + delta.cwiseAbs2() * (count_ * other_count / total);
-    count_ = total;
+    merge_raw(other_mean.data(), other_m2.data(), other_count);
   }
   void merge(const RunningNorm& other) { merge(other.mean_, other.m2_, other.count_); }
 
@@ -131,12 +123,13 @@ class RunningNorm {
     core::require(batch.rows() == size(), "RunningNorm::normalize: batch has ", batch.rows(),
                   " rows, expected ", size());
     using S = typename OutDerived::Scalar;
-    const Vector<double> inv_std = (variance().array() + epsilon_).rsqrt().matrix();
-    for (Index j = 0; j < batch.cols(); ++j)
-      for (Index i = 0; i < batch.rows(); ++i) {
-        const double z = (static_cast<double>(batch(i, j)) - mean_[i]) * inv_std[i];
+    for (Index i = 0; i < size(); ++i) {  // row by row: no workspace, so const stays thread-safe
+      const double inv_std = 1.0 / std::sqrt(variance(i) + epsilon_);
+      for (Index j = 0; j < batch.cols(); ++j) {
+        const double z = (static_cast<double>(batch(i, j)) - mean_[i]) * inv_std;
         out(i, j) = static_cast<S>(std::clamp(z, -clip_, clip_));
       }
+    }
   }
 
   [[nodiscard]] const Vector<double>& m2() const { return m2_; }
@@ -155,12 +148,46 @@ class RunningNorm {
   }
 
  private:
+  // Per-row mean and sum of squared deviations of `batch` into batch_mean_ / batch_m2_.
+  template <class Derived>
+  void batch_statistics(const Eigen::MatrixBase<Derived>& batch) {
+    const auto rows = static_cast<std::size_t>(size());
+    batch_mean_.assign(rows, 0.0);
+    batch_m2_.assign(rows, 0.0);
+    const Index n = batch.cols();
+    for (Index j = 0; j < n; ++j)
+      for (std::size_t i = 0; i < rows; ++i)
+        batch_mean_[i] += static_cast<double>(batch(static_cast<Index>(i), j));
+    for (double& mean : batch_mean_) mean /= static_cast<double>(n);
+    for (Index j = 0; j < n; ++j)
+      for (std::size_t i = 0; i < rows; ++i) {
+        const double deviation =
+            static_cast<double>(batch(static_cast<Index>(i), j)) - batch_mean_[i];
+        batch_m2_[i] += deviation * deviation;
+      }
+  }
+
+  // Chan et al.'s merge of (mean, m2, count) statistics into these.
+  void merge_raw(const double* other_mean, const double* other_m2, double other_count) {
+    if (other_count <= 0) return;
+    const double total = count_ + other_count;
+    const double mean_weight = other_count / total;
+    const double m2_weight = count_ * other_count / total;
+    for (Index i = 0; i < size(); ++i) {
+      const double delta = other_mean[i] - mean_[i];
+      mean_[i] += delta * mean_weight;
+      m2_[i] += other_m2[i] + delta * delta * m2_weight;
+    }
+    count_ = total;
+  }
+
   Vector<double> mean_;
   Vector<double> m2_;
   double count_ = 0.0;
   double clip_;
   double epsilon_;
-  std::vector<double> mine_, all_;  // workspaces of the collective update
+  std::vector<double> mine_, all_;             // workspaces of the collective update
+  std::vector<double> batch_mean_, batch_m2_;  // workspaces of update
 };
 
 // Scales rewards by 1 / std of the running discounted return of each environment.
@@ -186,7 +213,7 @@ class ReturnNorm {
       statistics_.update(discounted_.transpose());
       if (also_into != nullptr) also_into->update(discounted_.transpose());
     }
-    const double scale = 1.0 / std::sqrt(statistics_.variance()[0] + 1e-8);
+    const double scale = 1.0 / std::sqrt(statistics_.variance(0) + 1e-8);
     for (Index i = 0; i < rewards.size(); ++i) {
       rewards[i] = std::clamp(rewards[i] * scale, -clip_, clip_);
       if (ended(i)) discounted_[i] = 0.0;
@@ -194,7 +221,7 @@ class ReturnNorm {
   }
 
   [[nodiscard]] double scale_factor() const {
-    return 1.0 / std::sqrt(statistics_.variance()[0] + 1e-8);
+    return 1.0 / std::sqrt(statistics_.variance(0) + 1e-8);
   }
   [[nodiscard]] const RunningNorm<1>& statistics() const { return statistics_; }
   RunningNorm<1>& statistics() { return statistics_; }
