@@ -113,14 +113,30 @@ class Adam {
   template <class P>
   void update_range(P& param, Index first, Index last, double correction1, double correction2,
                     bool zero_grad) {
-    using S = typename P::scalar_type;
-    using Chunk = Eigen::Map<Eigen::Array<S, Eigen::Dynamic, 1>>;
-    const S b1 = static_cast<S>(config_.beta1);
-    const S b2 = static_cast<S>(config_.beta2);
     require(param.learning_rate_scale >= 0 && std::isfinite(param.learning_rate_scale),
             "Adam: a parameter has learning_rate_scale ", param.learning_rate_scale,
             ", expected a finite value >= 0");
-    const double learning_rate = config_.learning_rate * param.learning_rate_scale;
+    update_arrays(Arrays<typename P::scalar_type>{param.value.data(), param.grad.data(),
+                                                  param.adam_m.data(), param.adam_v.data()},
+                  first, last, config_.learning_rate * param.learning_rate_scale, correction1,
+                  correction2, zero_grad);
+  }
+
+  template <class S>
+  struct Arrays {
+    S* value;
+    S* grad;
+    S* m;
+    S* v;
+  };
+
+  // The update itself, on raw arrays: one instantiation per scalar type, whatever the shapes.
+  template <class S>
+  void update_arrays(Arrays<S> arrays, Index first, Index last, double learning_rate,
+                     double correction1, double correction2, bool zero_grad) const {
+    using Chunk = Eigen::Map<Eigen::Array<S, Eigen::Dynamic, 1>>;
+    const S b1 = static_cast<S>(config_.beta1);
+    const S b2 = static_cast<S>(config_.beta2);
     const S step_size = static_cast<S>(learning_rate / correction1);
     const S inv_root_correction2 = static_cast<S>(1.0 / std::sqrt(correction2));
     const S epsilon = static_cast<S>(config_.epsilon);
@@ -128,10 +144,10 @@ class Adam {
     constexpr Index chunk = 1024;
     for (Index begin = first; begin < last; begin += chunk) {
       const Index n = std::min(chunk, last - begin);
-      Chunk grad(param.grad.data() + begin, n);
-      Chunk m(param.adam_m.data() + begin, n);
-      Chunk v(param.adam_v.data() + begin, n);
-      Chunk value(param.value.data() + begin, n);
+      Chunk grad(arrays.grad + begin, n);
+      Chunk m(arrays.m + begin, n);
+      Chunk v(arrays.v + begin, n);
+      Chunk value(arrays.value + begin, n);
       m = b1 * m + (S(1) - b1) * grad;
       v = b2 * v + (S(1) - b2) * grad.square();
       if (config_.weight_decay > 0) value *= decay;
@@ -158,12 +174,26 @@ class Adam {
   std::vector<Task> tasks_;  // reused: no allocation once it has grown
 };
 
+namespace detail {
+// Through flat arrays: one instantiation per scalar type, whatever the parameter shapes.
+template <class M>
+double squared_norm(const M& m) {
+  using S = typename M::Scalar;
+  return static_cast<double>(
+      Eigen::Map<const Eigen::Array<S, Eigen::Dynamic, 1>>(m.data(), m.size()).square().sum());
+}
+template <class M>
+void scale(M& m, double factor) {
+  using S = typename M::Scalar;
+  Eigen::Map<Eigen::Array<S, Eigen::Dynamic, 1>>(m.data(), m.size()) *= static_cast<S>(factor);
+}
+}  // namespace detail
+
 // Euclidean norm of all gradients of all models together.
 template <class... Models>
 double global_grad_norm(Models&... models) {
   double sum = 0;
-  (models.visit_params([&](auto& param) { sum += static_cast<double>(param.grad.squaredNorm()); }),
-   ...);
+  (models.visit_params([&](auto& param) { sum += detail::squared_norm(param.grad); }), ...);
   return std::sqrt(sum);
 }
 
@@ -175,11 +205,7 @@ double clip_grad_norm(double max_norm, Models&... models) {
   const double norm = global_grad_norm(models...);
   if (std::isfinite(norm) && norm > max_norm) {
     const double scale = max_norm / (norm + 1e-12);
-    (models.visit_params([&](auto& param) {
-      param.grad *=
-          static_cast<typename std::remove_reference_t<decltype(param)>::scalar_type>(scale);
-    }),
-     ...);
+    (models.visit_params([&](auto& param) { detail::scale(param.grad, scale); }), ...);
   }
   return norm;
 }

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <utility>
+#include <vector>
 
 #include "nasrl/core/rng.hpp"
 #include "nasrl/core/types.hpp"
@@ -15,16 +16,30 @@ namespace nasrl::core {
 // Classical Gram-Schmidt applied twice per column is orthogonal to rounding error for any
 // matrix of full column rank (a Gaussian one almost surely) and, unlike Eigen's blocked
 // HouseholderQR, costs next to nothing to compile (that one added ~5 s at -O2 to every program
-// that initialises a layer). Both give the same Q up to rounding: it is unique.
+// that initialises a layer; plain loops, as it runs once per layer). Both give the same Q up to
+// rounding: it is unique.
 inline Matrix<double> orthonormal_columns(Matrix<double> a) {
-  Vector<double> coefficients;
+  const Index rows = a.rows();
+  std::vector<double> coefficients;
   for (Index j = 0; j < a.cols(); ++j) {
-    auto column = a.col(j);
+    double* column = a.col(j).data();
     for (int pass = 0; pass < 2; ++pass) {
-      coefficients.noalias() = a.leftCols(j).transpose() * column;
-      column.noalias() -= a.leftCols(j) * coefficients;
+      coefficients.assign(static_cast<std::size_t>(j), 0.0);
+      for (Index k = 0; k < j; ++k) {
+        const double* previous = a.col(k).data();
+        for (Index i = 0; i < rows; ++i)
+          coefficients[static_cast<std::size_t>(k)] += previous[i] * column[i];
+      }
+      for (Index k = 0; k < j; ++k) {
+        const double* previous = a.col(k).data();
+        for (Index i = 0; i < rows; ++i)
+          column[i] -= previous[i] * coefficients[static_cast<std::size_t>(k)];
+      }
     }
-    column /= column.norm();
+    double squares = 0.0;
+    for (Index i = 0; i < rows; ++i) squares += column[i] * column[i];
+    const double norm = std::sqrt(squares);
+    for (Index i = 0; i < rows; ++i) column[i] /= norm;
   }
   return a;
 }
@@ -42,12 +57,11 @@ void init_orthogonal(Eigen::MatrixBase<Derived>& weights, Rng& rng, double gain 
   Matrix<double> gaussian(big, small);
   for (Index j = 0; j < small; ++j)
     for (Index i = 0; i < big; ++i) gaussian(i, j) = rng.normal();
-  const Matrix<double> q = gain * orthonormal_columns(std::move(gaussian));
+  const Matrix<double> q = orthonormal_columns(std::move(gaussian));
   using S = typename Derived::Scalar;
-  if (tall)
-    weights = q.cast<S>();
-  else
-    weights = q.transpose().cast<S>();
+  for (Index j = 0; j < cols; ++j)
+    for (Index i = 0; i < rows; ++i)
+      weights(i, j) = static_cast<S>(gain * (tall ? q(i, j) : q(j, i)));
 }
 
 template <class Derived>

@@ -49,12 +49,7 @@ class Dense {
   const OutputBatch& forward(const Eigen::MatrixBase<Derived>& x) {
     require_rows(x, input_size(), "Dense::forward");
     input_ = x;
-    output_.resize(output_size(), x.cols());
-    // The bias seeds the accumulating product: Eigen would zero the output before a GEMM anyway,
-    // so the bias costs no extra pass over the output.
-    output_.colwise() = bias.value.col(0);
-    output_.noalias() += weight.value * input_;
-    if constexpr (!std::is_same_v<Act, Identity>) output_.array() = Act::apply(output_.array());
+    forward_input();
     return output_;
   }
 
@@ -64,17 +59,9 @@ class Dense {
     core::require(dy.rows() == output_size() && dy.cols() == output_.cols(),
                   "Dense::backward: gradient is ", dy.rows(), "x", dy.cols(), ", expected ",
                   output_size(), "x", output_.cols(), " (the shape of the last forward output)");
-    if constexpr (!std::is_same_v<Act, Identity>) {
-      pre_activation_grad_.resize(output_size(), output_.cols());
-      pre_activation_grad_.array() = dy.array() * Act::derivative_from_output(output_.array());
-      return propagate(pre_activation_grad_);
-    } else if constexpr (bool(Derived::Flags & Eigen::DirectAccessBit) &&
-                         Derived::InnerStrideAtCompileTime == 1) {
-      return propagate(dy.derived());  // a plain matrix or block feeds the products directly
-    } else {
-      pre_activation_grad_ = dy;  // an expression is evaluated once, not inside each product
-      return propagate(pre_activation_grad_);
-    }
+    pre_activation_grad_ = dy;
+    propagate();
+    return input_grad_;
   }
 
   template <class F>
@@ -89,14 +76,27 @@ class Dense {
   core::Param<Scalar, Dynamic, 1> bias;
 
  private:
-  // dz = dL/d(pre-activation), with direct memory access.
-  template <class Gradient>
-  const InputBatch& propagate(const Gradient& dz) {
+  // The work of forward() and backward() on the layer's own matrices: whatever expression types
+  // callers pass, only the copy into input_ / pre_activation_grad_ is instantiated per type.
+  void forward_input() {
+    output_.resize(output_size(), input_.cols());
+    // The bias seeds the accumulating product: Eigen would zero the output before a GEMM anyway,
+    // so the bias costs no extra pass over the output.
+    output_.colwise() = bias.value.col(0);
+    output_.noalias() += weight.value * input_;
+    if constexpr (!std::is_same_v<Act, Identity>) output_.array() = Act::apply(output_.array());
+  }
+
+  // From dL/dY in pre_activation_grad_: dL/d(pre-activation) there, the parameter gradients and
+  // dL/dX in input_grad_.
+  void propagate() {
+    if constexpr (!std::is_same_v<Act, Identity>)
+      pre_activation_grad_.array() *= Act::derivative_from_output(output_.array());
+    const OutputBatch& dz = pre_activation_grad_;
     weight.grad.noalias() += dz * input_.transpose();
     bias.grad.col(0) += dz.rowwise().sum();
     input_grad_.resize(input_size(), output_.cols());
     input_grad_.noalias() = weight.value.transpose() * dz;
-    return input_grad_;
   }
 
   InputBatch input_;
