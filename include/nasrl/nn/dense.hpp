@@ -93,7 +93,8 @@ class Dense {
     if constexpr (!std::is_same_v<Act, Identity>)
       pre_activation_grad_.array() *= Act::derivative_from_output(output_.array());
     const OutputBatch& dz = pre_activation_grad_;
-    weight.grad.noalias() += dz * input_.transpose();
+    const InputBatch& input = input_;  // a const operand: the same product type as other layers'
+    weight.grad.noalias() += dz * input.transpose();
     bias.grad.col(0) += dz.rowwise().sum();
     input_grad_.resize(input_size(), output_.cols());
     input_grad_.noalias() = weight.value.transpose() * dz;

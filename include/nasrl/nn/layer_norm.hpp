@@ -1,7 +1,7 @@
 #pragma once
-// LayerNorm over the feature dimension of each sample (column): y = g * (x - mean) / sqrt(var +
-// eps)
-// + b, with the biased variance and eps = 1e-5 as in PyTorch. forward/backward keep an internal
+// LayerNorm over the feature dimension of each sample (column):
+//   y = g * (x - mean) / sqrt(var + eps) + b,
+// with the biased variance and eps = 1e-5 as in PyTorch. forward/backward keep an internal
 // workspace (Layer style). The overloads with explicit workspaces leave the layer untouched in the
 // forward pass (const: several threads may run one LayerNorm with their own Workspace) and read
 // that Workspace without changing it in the backward pass, so a caller can keep many forward

@@ -22,7 +22,7 @@ inline constexpr double half_log_two_pi = 0.91893853320467274178;  // 0.5 * log(
 template <class A, class M, class L>
 double gaussian_log_prob(const A& action, const M& mean, const L& log_std) {
   double total = 0;
-  for (Index i = 0; i < action.size(); ++i) {
+  for (Index i = 0; i < static_cast<Index>(action.size()); ++i) {
     const double z = (static_cast<double>(action[i]) - static_cast<double>(mean[i])) *
                      std::exp(-static_cast<double>(log_std[i]));
     total += -0.5 * z * z - static_cast<double>(log_std[i]) - half_log_two_pi;

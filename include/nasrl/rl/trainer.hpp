@@ -24,6 +24,7 @@
 #include <functional>
 #include <iostream>
 #include <numeric>
+#include <span>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -137,6 +138,7 @@ class Trainer {
     group_samples_.assign(groups_, std::vector<Index>(static_cast<std::size_t>(steps_ * chunk_)));
     group_.resize(groups_);
     noise_.resize(act_dim, envs_count_);
+    step_rewards_.resize(envs_count_);
   }
 
   // Trains for at least `total_env_steps` (whole iterations); callback after every iteration.
@@ -418,21 +420,17 @@ class Trainer {
       }
       make_inputs(current_obs_, step_inputs_);
       const Index offset = static_cast<Index>(t) * envs_count_;
-      inputs_.middleCols(offset, envs_count_) = step_inputs_;
+      std::copy_n(step_inputs_.data(), step_inputs_.size(), inputs_.col(offset).data());
       for (Index k = 0; k < noise_.size(); ++k)
         noise_.data()[k] = static_cast<Scalar>(rng_.normal());
       for (std::size_t m = 0; m < groups_; ++m) {
         const Index begin = static_cast<Index>(m) * chunk_;
         const auto& mean =
             actor_.policy(m).forward(step_inputs_.topRows(obs_dim).middleCols(begin, chunk_));
-        const auto& log_std = log_std_.of(actor_.architecture_id(m)).value;
-        for (Index i = 0; i < chunk_; ++i) {
-          auto action = actions_.col(offset + begin + i);
-          action = mean.col(i) + (log_std.array().exp() * noise_.col(begin + i).array()).matrix();
-          log_probs_(t, begin + i) = gaussian_log_prob(action, mean.col(i), log_std);
-        }
+        sample_actions(mean, log_std_.of(actor_.architecture_id(m)).value, t, begin);
       }
-      values_.row(t) = critic_.forward(step_inputs_).template cast<double>();
+      const auto& values = critic_.forward(step_inputs_);
+      for (Index i = 0; i < envs_count_; ++i) values_(t, i) = static_cast<double>(values(0, i));
       envs_.step(actions_.middleCols(offset, envs_count_));
       record_step(t);
       current_obs_ = envs_.observations();
@@ -448,8 +446,25 @@ class Trainer {
       });
   }
 
+  // Actions mean + std * noise for the envs [begin, begin + mean.cols()) of step t, and their
+  // log-probabilities.
+  void sample_actions(const Batch<Scalar>& mean, const Vector<Scalar>& log_std, int t,
+                      Index begin) {
+    const Index offset = static_cast<Index>(t) * envs_count_;
+    for (Index i = 0; i < mean.cols(); ++i) {
+      Scalar* action = actions_.col(offset + begin + i).data();
+      const Scalar* noise = noise_.col(begin + i).data();
+      for (Index k = 0; k < act_dim; ++k) action[k] = mean(k, i) + std::exp(log_std[k]) * noise[k];
+      log_probs_(t, begin + i) =
+          gaussian_log_prob(std::span<const Scalar>(action, act_dim),
+                            std::span<const Scalar>(mean.col(i).data(), act_dim), log_std);
+    }
+  }
+
   void record_step(int t) {
-    Eigen::VectorXd rewards = envs_.rewards() * config_.reward_scale;
+    Eigen::VectorXd& rewards = step_rewards_;
+    rewards = envs_.rewards();
+    for (Index i = 0; i < envs_count_; ++i) rewards[i] *= config_.reward_scale;
     const auto& terminated = envs_.terminated();
     const auto& truncated = envs_.truncated();
     auto ended = [&](Index i) {
@@ -457,7 +472,7 @@ class Trainer {
     };
     if (config_.normalize_returns)
       return_norm_.scale(rewards, ended, true, distributed() ? &returns_since_sync_ : nullptr);
-    rewards_.row(t) = rewards.transpose();
+    for (Index i = 0; i < envs_count_; ++i) rewards_(t, i) = rewards[i];
     bool any_truncated = false;
     for (Index i = 0; i < envs_count_; ++i) {
       ends_(t, i) = ended(i) ? 1.0 : 0.0;
@@ -600,8 +615,8 @@ class Trainer {
         const Index t = sample / envs_count_;
         const Index i = sample % envs_count_;
         const Index column = static_cast<Index>(m) * slice_ + k;
-        mb_inputs_.col(column) = inputs_.col(sample);
-        mb_actions_.col(column) = actions_.col(sample);
+        std::copy_n(inputs_.col(sample).data(), critic_in, mb_inputs_.col(column).data());
+        std::copy_n(actions_.col(sample).data(), act_dim, mb_actions_.col(column).data());
         mb_old_log_probs_[column] = log_probs_(t, i);
         mb_advantages_[column] = advantages_(t, i);
         mb_returns_[column] = returns_(t, i);
@@ -609,10 +624,15 @@ class Trainer {
       }
     }
     if (config_.normalize_advantages && minibatch_ > 1) {
-      const double mean = mb_advantages_.mean();
-      const double std = std::sqrt((mb_advantages_.array() - mean).square().sum() /
-                                   static_cast<double>(minibatch_ - 1));
-      mb_advantages_ = (mb_advantages_.array() - mean) / (std + 1e-8);
+      double sum = 0;
+      for (Index k = 0; k < minibatch_; ++k) sum += mb_advantages_[k];
+      const double mean = sum / static_cast<double>(minibatch_);
+      double squares = 0;
+      for (Index k = 0; k < minibatch_; ++k)
+        squares += (mb_advantages_[k] - mean) * (mb_advantages_[k] - mean);
+      const double std = std::sqrt(squares / static_cast<double>(minibatch_ - 1));
+      for (Index k = 0; k < minibatch_; ++k)
+        mb_advantages_[k] = (mb_advantages_[k] - mean) / (std + 1e-8);
     }
   }
 
@@ -703,6 +723,7 @@ class Trainer {
   Batch<Scalar, critic_in> step_inputs_;
   Batch<Scalar, critic_in> bootstrap_inputs_;
   Batch<Scalar, act_dim> noise_;
+  Eigen::VectorXd step_rewards_;  // this step's rewards, scaled
 
   // Minibatch storage: architecture m occupies columns [m * slice, (m + 1) * slice).
   std::vector<std::vector<Index>> group_samples_;
