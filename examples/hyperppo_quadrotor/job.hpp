@@ -19,8 +19,6 @@
 #include "nasrl/eval/table.hpp"
 #include "nasrl/nn/dynamic_mlp.hpp"
 #include "nasrl/rl/config.hpp"
-#include "nasrl/rl/finetune.hpp"
-#include "nasrl/rl/hyper_ppo.hpp"
 #include "nasrl/rl/running_norm.hpp"
 
 namespace hyperppo_quadrotor {
@@ -29,7 +27,6 @@ namespace fs = std::filesystem;
 using Quad = nasrl::env::bullet::Quadrotor;
 using Policy = nasrl::nn::DynamicMlp<float, nasrl::nn::Relu>;
 using ObsNorm = nasrl::rl::RunningNorm<Quad::obs_dim>;
-using Search = nasrl::rl::HyperPpo<Quad>;
 
 struct Options {
   long steps = 12'000'000;
@@ -78,34 +75,6 @@ bool hovers(const nasrl::eval::ArchitectureResult& row, const Options& options);
 // into `out` and returns results.json's content (on every rank; rank 0 writes).
 nlohmann::json run_search(const Options& options, nasrl::rl::PpoConfig config, const fs::path& out,
                           nasrl::core::Communicator& comm);
-
-// A policy trained by PPO on one architecture, and its row on the confirmation episodes.
-struct Tuned {
-  Policy policy;
-  ObsNorm obs_norm;
-  nasrl::eval::ArchitectureResult row;
-  double train_seconds = 0;
-};
-
-struct TuningJob {
-  nasrl::rl::PpoConfig config;  // the search's, with the quadrotor's training episodes below
-  nasrl::env::bullet::QuadrotorConfig train_quad;
-  nasrl::env::bullet::QuadrotorConfig eval_quad;
-  int eval_envs = 256;
-  int episodes = 100;
-  std::uint64_t eval_seed = 0;
-  fs::path csv_log;                                                        // empty: none
-  nasrl::rl::StartingLogStd log_std = nasrl::rl::StartingLogStd::initial;  // of fine-tuning
-};
-
-// PPO on `arch` for `steps` env steps, starting where `trained` left it (rl::start_from_estimate).
-Tuned finetune(const TuningJob& job, const Search& trained, const nasrl::arch::Architecture& arch,
-               long steps);
-// PPO on `arch` from scratch.
-Tuned from_scratch(const TuningJob& job, const nasrl::arch::Architecture& arch, long steps);
-// `policy` on the job's confirmation episodes.
-nasrl::eval::ArchitectureResult confirm(const TuningJob& job, const Policy& policy,
-                                        const ObsNorm& obs_norm);
 
 // Reports.
 void record_trajectory(const Policy& policy, const ObsNorm& obs_norm,

@@ -11,13 +11,13 @@
 
 #include "../common/output_files.hpp"
 #include "../common/search_results.hpp"
-#include "job.hpp"
 #include "nasrl/arch/search_space.hpp"
 #include "nasrl/deploy/c_header.hpp"
 #include "nasrl/eval/distributed.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/staged.hpp"
 #include "nasrl/rl/config_json.hpp"
+#include "tuning.hpp"
 
 namespace hyperppo_quadrotor {
 

@@ -3,10 +3,10 @@
 
 #include <chrono>
 
-#include "job.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/rl/finetune.hpp"
 #include "nasrl/rl/ppo.hpp"
+#include "tuning.hpp"
 
 namespace hyperppo_quadrotor {
 

@@ -1,0 +1,42 @@
+#pragma once
+// The search's trainer and the PPO runs on single architectures (fine-tuning, baselines): only
+// the translation units that train include this (and with it the GHN); main.cpp and report.cpp
+// need job.hpp alone.
+
+#include "job.hpp"
+#include "nasrl/rl/finetune.hpp"
+#include "nasrl/rl/hyper_ppo.hpp"
+
+namespace hyperppo_quadrotor {
+
+using Search = nasrl::rl::HyperPpo<Quad>;
+
+// A policy trained by PPO on one architecture, and its row on the confirmation episodes.
+struct Tuned {
+  Policy policy;
+  ObsNorm obs_norm;
+  nasrl::eval::ArchitectureResult row;
+  double train_seconds = 0;
+};
+
+struct TuningJob {
+  nasrl::rl::PpoConfig config;  // the search's, with the quadrotor's training episodes below
+  nasrl::env::bullet::QuadrotorConfig train_quad;
+  nasrl::env::bullet::QuadrotorConfig eval_quad;
+  int eval_envs = 256;
+  int episodes = 100;
+  std::uint64_t eval_seed = 0;
+  fs::path csv_log;                                                        // empty: none
+  nasrl::rl::StartingLogStd log_std = nasrl::rl::StartingLogStd::initial;  // of fine-tuning
+};
+
+// PPO on `arch` for `steps` env steps, starting where `trained` left it (rl::start_from_estimate).
+Tuned finetune(const TuningJob& job, const Search& trained, const nasrl::arch::Architecture& arch,
+               long steps);
+// PPO on `arch` from scratch.
+Tuned from_scratch(const TuningJob& job, const nasrl::arch::Architecture& arch, long steps);
+// `policy` on the job's confirmation episodes.
+nasrl::eval::ArchitectureResult confirm(const TuningJob& job, const Policy& policy,
+                                        const ObsNorm& obs_norm);
+
+}  // namespace hyperppo_quadrotor
