@@ -339,29 +339,31 @@ class WeightDecoder {
   // row's d2 x T block (128 KiB by default, from L2) twice per layer. Per output the sums run
   // over the layers in (m, l) order, as apply_factored's do.
   void accumulate_tile_row(Index r, GradWorkspace& g, Index active, bool with_weights) {
-    using Column = Eigen::Map<const Vector<Scalar>>;
     Index width = 0;
     for (Index a = 0; a < active; ++a)
       width = std::max(width, g.layers[g.active[static_cast<std::size_t>(a)]].cols);
-    std::array<Scalar, static_cast<std::size_t>(d2)> weight_grad_storage;
-    Eigen::Map<Vector<Scalar>> weight_grad(weight_grad_storage.data(), d2);
+    // Loops of the compile-time length d2 over a local accumulator: the compiler keeps it in
+    // vector registers across the layers.
+    std::array<Scalar, static_cast<std::size_t>(d2)> weight_grad;
     for (Index j = 0; j < width; ++j) {
       const Index column = r * tile + j;
-      const Column weights(out_weight.value.col(column).data(), d2);
+      const Scalar* weights = out_weight.value.col(column).data();
+      Scalar* stored_grad = out_weight.grad.col(column).data();
       Scalar bias_grad = out_bias.grad(column, 0);
-      if (with_weights) weight_grad = out_weight.grad.col(column);
+      if (with_weights) std::copy_n(stored_grad, d2, weight_grad.begin());
       for (Index a = 0; a < active; ++a) {
         const auto& layer = g.layers[g.active[static_cast<std::size_t>(a)]];
         if (j >= layer.cols) continue;
         const Scalar x = g.tile_rows(j, a);
         if (with_weights) {
-          weight_grad += x * Column(layer.features, d2);
+          for (std::size_t k = 0; k < weight_grad.size(); ++k)
+            weight_grad[k] += x * layer.features[k];
           bias_grad += x;
         }
-        Eigen::Map<Vector<Scalar>>(layer.feature_grad, d2) += x * weights;
+        for (Index k = 0; k < d2; ++k) layer.feature_grad[k] += x * weights[k];
       }
       if (!with_weights) continue;
-      out_weight.grad.col(column) = weight_grad;
+      std::copy_n(weight_grad.begin(), d2, stored_grad);
       out_bias.grad(column, 0) = bias_grad;
     }
   }
@@ -415,17 +417,20 @@ class BiasDecoder {
   template <class Target>
   void decode(Index node, Workspace& ws, Target& target) const {
     const Index n = std::min<Index>(target.size(), tile);
-    for (Index j = 0; j < n; ++j)
-      ws.values(j, node) = std::tanh(Scalar(0.2) * output(ws.hidden.col(node).data(), tile + j));
+    Scalar* values = ws.values.col(node).data();
+    outputs(ws.hidden.col(node).data(), tile, n, values);
+    nn::loops::tanh_in_place(values, n, Scalar(0.2));
     scatter(ws.values.col(node), target);
   }
 
   template <class Target>
   void decode_full(Index node, Workspace& ws, Target& target) const {
     ws.full.resize(2 * tile);
-    for (Index j = 0; j < 2 * tile; ++j) ws.full(j) = output(ws.hidden.col(node).data(), j);
+    outputs(ws.hidden.col(node).data(), 0, 2 * tile, ws.full.data());
     const Index n = std::min<Index>(target.size(), tile);
-    for (Index j = 0; j < n; ++j) ws.values(j, node) = std::tanh(Scalar(0.2) * ws.full(tile + j));
+    Scalar* values = ws.values.col(node).data();
+    std::copy_n(ws.full.data() + tile, n, values);
+    nn::loops::tanh_in_place(values, n, Scalar(0.2));
     scatter(ws.values.col(node), target);
   }
 
@@ -438,20 +443,16 @@ class BiasDecoder {
     const Index n = std::min<Index>(target_grad.size(), tile);
     g.row.setZero(tile);
     for (Index j = 0; j < target_grad.size(); ++j) g.row(j % tile) += target_grad(j);
-    const Scalar* hidden = ws.hidden.col(node).data();
     const Scalar* values = ws.values.col(node).data();
-    Scalar* hidden_grad = g.hidden_grad.col(node).data();
-    std::fill(hidden_grad, hidden_grad + db, Scalar(0));
+    Scalar* du = g.row.data();
     for (Index j = 0; j < n; ++j) {
-      const Scalar du = g.row(j) * Scalar(0.2) * (Scalar(1) - values[j] * values[j]);
-      Scalar* weight_grad = out_weight.grad.col(tile + j).data();
-      const Scalar* weights = out_weight.value.col(tile + j).data();
-      for (Index k = 0; k < db; ++k) {
-        weight_grad[k] += hidden[k] * du;
-        hidden_grad[k] += weights[k] * du;
-      }
-      out_bias.grad(tile + j, 0) += du;
+      du[j] *= Scalar(0.2) * (Scalar(1) - values[j] * values[j]);
+      out_bias.grad(tile + j, 0) += du[j];
     }
+    nn::loops::add_outer(out_weight.grad.col(tile).data(), db, n, db, ws.hidden.col(node).data(),
+                         du);
+    nn::loops::times(out_weight.value.col(tile).data(), db, n, db, du,
+                     g.hidden_grad.col(node).data());
   }
 
   void backward_features(const Nodes& nodes, const Workspace& ws, GradWorkspace& g) {
@@ -477,12 +478,10 @@ class BiasDecoder {
   core::Param<Scalar, Dynamic, 1> out_bias;  // 2*tile
 
  private:
-  // Output j of the last Linear for the hidden activations of one node.
-  Scalar output(const Scalar* hidden, Index j) const {
-    const Scalar* weights = out_weight.value.col(j).data();
-    Scalar sum = 0;
-    for (Index k = 0; k < db; ++k) sum += weights[k] * hidden[k];
-    return sum + out_bias.value(j, 0);
+  // Outputs [first, first + n) of the last Linear for the hidden activations of one node.
+  void outputs(const Scalar* hidden, Index first, Index n, Scalar* out) const {
+    nn::loops::transposed_times(out_weight.value.col(first).data(), db, n, db, hidden, out);
+    for (Index j = 0; j < n; ++j) out[j] += out_bias.value(first + j, 0);
   }
 
   template <class Values, class Target>

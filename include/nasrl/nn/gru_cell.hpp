@@ -15,6 +15,7 @@
 #include "nasrl/core/init.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/nn/layer.hpp"
+#include "nasrl/nn/loops.hpp"
 
 namespace nasrl::nn {
 
@@ -131,11 +132,9 @@ class GRUCell {
   core::Param<Scalar, Dynamic, 1> bias_hh;
 
  private:
-  static Scalar sigmoid(Scalar x) { return Scalar(1) / (Scalar(1) + std::exp(-x)); }
-
   // The gates from ws.input and ws.hidden. Element-wise work is written as loops over plain
-  // matrices: Eigen expressions of a dozen distinct types cost every program that trains a GHN
-  // hundreds of template instantiations, for vectors of 16 entries.
+  // matrices (and the shared vectorised sigmoid and tanh): Eigen expressions of a dozen distinct
+  // types cost every program that trains a GHN hundreds of template instantiations.
   void forward_gates(Workspace& ws) const {
     const Index hid = hidden_size();
     const Index n = ws.input.cols();
@@ -154,15 +153,21 @@ class GRUCell {
         hid_gates[i] += b_hh[i];
       }
       for (Index i = 0; i < hid; ++i) {
-        const Scalar r = sigmoid(in_gates[i] + hid_gates[i]);
-        const Scalar z = sigmoid(in_gates[hid + i] + hid_gates[hid + i]);
-        const Scalar c = std::tanh(in_gates[2 * hid + i] + r * hid_gates[2 * hid + i]);
-        ws.reset(i, j) = r;
-        ws.update(i, j) = z;
-        ws.candidate(i, j) = c;
-        ws.output(i, j) = (Scalar(1) - z) * c + z * ws.hidden(i, j);
+        ws.reset(i, j) = in_gates[i] + hid_gates[i];
+        ws.update(i, j) = in_gates[hid + i] + hid_gates[hid + i];
       }
     }
+    loops::sigmoid_in_place(ws.reset.data(), ws.reset.size());
+    loops::sigmoid_in_place(ws.update.data(), ws.update.size());
+    for (Index j = 0; j < n; ++j)
+      for (Index i = 0; i < hid; ++i)
+        ws.candidate(i, j) =
+            ws.input_gates(2 * hid + i, j) + ws.reset(i, j) * ws.hidden_gates(2 * hid + i, j);
+    loops::tanh_in_place(ws.candidate.data(), ws.candidate.size());
+    for (Index j = 0; j < n; ++j)
+      for (Index i = 0; i < hid; ++i)
+        ws.output(i, j) =
+            (Scalar(1) - ws.update(i, j)) * ws.candidate(i, j) + ws.update(i, j) * ws.hidden(i, j);
   }
 
   // From dL/dh' in g.hidden_grad: the gate gradients, the parameter gradients, dL/dx in
