@@ -178,7 +178,15 @@ class VecEnv {
   [[nodiscard]] const std::vector<char>& truncated() const { return truncated_; }
   [[nodiscard]] const std::vector<Info>& infos() const { return infos_; }
 
-  // Episodes that ended since the previous call, in order of (step, env index).
+  // Episodes that ended since the last take_finished_episodes() or clear_finished_episodes(), in
+  // order of (step, env index). Reading them and then clearing keeps the storage: a training loop
+  // that does so every step allocates nothing.
+  [[nodiscard]] const std::vector<EpisodeRecord<Info>>& finished_episodes() const {
+    return finished_;
+  }
+  void clear_finished_episodes() { finished_.clear(); }
+
+  // The same records, moved out (the next step allocates new storage for its own).
   std::vector<EpisodeRecord<Info>> take_finished_episodes() {
     std::vector<EpisodeRecord<Info>> taken = std::move(finished_);
     finished_ = {};

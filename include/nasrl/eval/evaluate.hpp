@@ -308,7 +308,7 @@ ResultTable evaluate_all_erased(const std::function<Policy(std::size_t)>& policy
       }
       observations.leftCols(active_columns) = envs.observations().leftCols(active_columns);
     }
-    envs.take_finished_episodes();  // the VecEnv's own records; ours are kept above
+    envs.clear_finished_episodes();  // the VecEnv's own records; ours are kept above
     if (options.progress) options.progress(first + wave, count);
   }
   envs.reset();

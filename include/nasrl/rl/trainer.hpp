@@ -40,30 +40,13 @@
 #include "nasrl/env/vec_env.hpp"
 #include "nasrl/nn/mlp.hpp"
 #include "nasrl/rl/config.hpp"
-#include "nasrl/rl/gae.hpp"
 #include "nasrl/rl/gaussian.hpp"
+#include "nasrl/rl/iteration_log.hpp"
 #include "nasrl/rl/ppo_loss.hpp"
+#include "nasrl/rl/rollout.hpp"
 #include "nasrl/rl/running_norm.hpp"
 
 namespace nasrl::rl {
-
-struct IterationStats {
-  long iteration = 0;
-  long env_steps = 0;
-  double steps_per_second = 0;
-  double mean_episode_return = NAN;  // over the last 100 finished episodes
-  double mean_episode_length = NAN;
-  long episodes = 0;  // finished in this iteration
-  double policy_loss = 0;
-  double value_loss = 0;
-  double entropy = 0;
-  double approx_kl = 0;
-  double clip_fraction = 0;
-  double grad_norm = 0;
-  double learning_rate = 0;
-  double eta_seconds = 0;
-  double communication_seconds = 0;  // in collectives (distributed training), this iteration
-};
 
 // Thrown when a loss or gradient becomes non-finite; the message names the iteration.
 class TrainingDiverged : public Error {
@@ -95,7 +78,7 @@ class Trainer {
 
   Trainer(const PpoConfig& config, Actor actor, env::VecEnv<E>& envs, core::Rng rng,
           std::size_t num_architectures = 1)
-      : config_(config),
+      : config_(validated(config, actor.groups())),
         actor_(std::move(actor)),
         envs_(envs),
         rng_(rng),
@@ -108,8 +91,8 @@ class Trainer {
         return_norm_(config.num_envs, config.gamma),
         groups_(actor_.groups()),
         steps_(config.rollout_steps),
-        envs_count_(config.num_envs) {
-    validate(config_, static_cast<int>(groups_));
+        envs_count_(config.num_envs),
+        rollout_(critic_in, act_dim, steps_, envs_count_, groups_, config_.minibatches) {
     core::require(envs.size() == config.num_envs, "Trainer: the VecEnv has ", envs.size(),
                   " environments, the config says num_envs = ", config.num_envs);
     critic_.init_orthogonal(rng_, std::sqrt(2.0), 1.0);
@@ -117,25 +100,9 @@ class Trainer {
     if (config_.kl_adaptive)
       adam_.set_learning_rate(
           std::clamp(config_.learning_rate, config_.min_learning_rate, config_.max_learning_rate));
-    const Index samples = static_cast<Index>(steps_) * envs_count_;
-    inputs_.resize(critic_in, samples);
-    actions_.resize(act_dim, samples);
-    for (auto* m :
-         {&log_probs_, &values_, &rewards_, &next_values_, &ends_, &advantages_, &returns_})
-      m->setZero(steps_, envs_count_);
     step_inputs_.resize(critic_in, envs_count_);
     bootstrap_inputs_.resize(critic_in, envs_count_);
-    chunk_ = envs_count_ / static_cast<Index>(groups_);
-    slice_ = static_cast<Index>(steps_) * chunk_ / config_.minibatches;
-    minibatch_ = slice_ * static_cast<Index>(groups_);
-    mb_inputs_.resize(critic_in, minibatch_);
-    mb_actions_.resize(act_dim, minibatch_);
-    mb_old_log_probs_.resize(minibatch_);
-    mb_advantages_.resize(minibatch_);
-    mb_returns_.resize(minibatch_);
-    mb_old_values_.resize(minibatch_);
-    mb_values_.resize(1, minibatch_);
-    group_samples_.assign(groups_, std::vector<Index>(static_cast<std::size_t>(steps_ * chunk_)));
+    mb_values_.resize(1, rollout_.minibatch_size());
     group_.resize(groups_);
     noise_.resize(act_dim, envs_count_);
     step_rewards_.resize(envs_count_);
@@ -159,7 +126,7 @@ class Trainer {
       const auto iteration_start = std::chrono::steady_clock::now();
       set_learning_rate_for_iteration();
       collect();
-      compute_advantages();
+      rollout_.compute_advantages(config_.gamma, config_.gae_lambda);
       IterationStats stats = optimise();
       ++iteration_;
       env_steps_ += per_iteration;
@@ -177,8 +144,8 @@ class Trainer {
       fill_episode_stats(stats);
       last_stats_ = stats;
       const bool writes = comm_ == nullptr || comm_->is_root();
-      if (writes && config_.progress) print_progress(stats);
-      if (writes && !config_.csv_log.empty()) append_csv(stats);
+      if (writes && config_.progress) print_progress(stats, total_iterations_);
+      if (writes && !config_.csv_log.empty()) csv_log_.append(config_.csv_log, stats);
       if (writes && !config_.checkpoint.empty() &&
           (iteration_ % config_.checkpoint_every == 0 || iteration_ == total_iterations_))
         save_checkpoint(config_.checkpoint);
@@ -351,6 +318,12 @@ class Trainer {
     }
   };
 
+  // The config, checked before any member is built from it.
+  static const PpoConfig& validated(const PpoConfig& config, std::size_t groups) {
+    validate(config, static_cast<int>(groups));
+    return config;
+  }
+
   [[nodiscard]] bool distributed() const { return comm_ != nullptr && comm_->size() > 1; }
   [[nodiscard]] long ranks() const { return comm_ != nullptr ? comm_->size() : 1; }
   [[nodiscard]] std::uint64_t rank_stream() const {
@@ -385,9 +358,10 @@ class Trainer {
       top = raw.template cast<Scalar>();
     if constexpr (Actor::critic_feature_dim > 0)
       for (std::size_t m = 0; m < groups_; ++m)
-        for (Index i = 0; i < chunk_; ++i)
-          actor_.critic_features(
-              m, out.bottomRows(Actor::critic_feature_dim).col(static_cast<Index>(m) * chunk_ + i));
+        for (Index i = 0; i < rollout_.envs_per_group(); ++i)
+          actor_.critic_features(m,
+                                 out.bottomRows(Actor::critic_feature_dim)
+                                     .col(static_cast<Index>(m) * rollout_.envs_per_group() + i));
   }
 
   void collect() {
@@ -420,25 +394,27 @@ class Trainer {
       }
       make_inputs(current_obs_, step_inputs_);
       const Index offset = static_cast<Index>(t) * envs_count_;
-      std::copy_n(step_inputs_.data(), step_inputs_.size(), inputs_.col(offset).data());
+      std::copy_n(step_inputs_.data(), step_inputs_.size(), rollout_.inputs.col(offset).data());
       for (Index k = 0; k < noise_.size(); ++k)
         noise_.data()[k] = static_cast<Scalar>(rng_.normal());
       for (std::size_t m = 0; m < groups_; ++m) {
-        const Index begin = static_cast<Index>(m) * chunk_;
-        const auto& mean =
-            actor_.policy(m).forward(step_inputs_.topRows(obs_dim).middleCols(begin, chunk_));
+        const Index begin = static_cast<Index>(m) * rollout_.envs_per_group();
+        const auto& mean = actor_.policy(m).forward(
+            step_inputs_.topRows(obs_dim).middleCols(begin, rollout_.envs_per_group()));
         sample_actions(mean, log_std_.of(actor_.architecture_id(m)).value, t, begin);
       }
       const auto& values = critic_.forward(step_inputs_);
-      for (Index i = 0; i < envs_count_; ++i) values_(t, i) = static_cast<double>(values(0, i));
-      envs_.step(actions_.middleCols(offset, envs_count_));
+      for (Index i = 0; i < envs_count_; ++i)
+        rollout_.values(t, i) = static_cast<double>(values(0, i));
+      envs_.step(rollout_.actions.middleCols(offset, envs_count_));
       record_step(t);
       current_obs_ = envs_.observations();
     }
     make_inputs(current_obs_, step_inputs_);
     const auto& last_values = critic_.forward(step_inputs_);
     for (Index i = 0; i < envs_count_; ++i)
-      if (ends_(steps_ - 1, i) == 0) next_values_(steps_ - 1, i) = last_values(0, i);
+      if (rollout_.ends(steps_ - 1, i) == 0)
+        rollout_.next_values(steps_ - 1, i) = last_values(0, i);
     if (distributed())
       communicate([&](core::Communicator& comm) {
         obs_norm_.assign_merged(obs_norm_at_sync_, obs_since_sync_, comm);
@@ -452,10 +428,10 @@ class Trainer {
                       Index begin) {
     const Index offset = static_cast<Index>(t) * envs_count_;
     for (Index i = 0; i < mean.cols(); ++i) {
-      Scalar* action = actions_.col(offset + begin + i).data();
+      Scalar* action = rollout_.actions.col(offset + begin + i).data();
       const Scalar* noise = noise_.col(begin + i).data();
       for (Index k = 0; k < act_dim; ++k) action[k] = mean(k, i) + std::exp(log_std[k]) * noise[k];
-      log_probs_(t, begin + i) =
+      rollout_.log_probs(t, begin + i) =
           gaussian_log_prob(std::span<const Scalar>(action, act_dim),
                             std::span<const Scalar>(mean.col(i).data(), act_dim), log_std);
     }
@@ -472,12 +448,13 @@ class Trainer {
     };
     if (config_.normalize_returns)
       return_norm_.scale(rewards, ended, true, distributed() ? &returns_since_sync_ : nullptr);
-    for (Index i = 0; i < envs_count_; ++i) rewards_(t, i) = rewards[i];
+    for (Index i = 0; i < envs_count_; ++i) rollout_.rewards(t, i) = rewards[i];
     bool any_truncated = false;
     for (Index i = 0; i < envs_count_; ++i) {
-      ends_(t, i) = ended(i) ? 1.0 : 0.0;
-      if (t > 0 && ends_(t - 1, i) == 0) next_values_(t - 1, i) = values_(t, i);
-      if (terminated[static_cast<std::size_t>(i)]) next_values_(t, i) = 0.0;
+      rollout_.ends(t, i) = ended(i) ? 1.0 : 0.0;
+      if (t > 0 && rollout_.ends(t - 1, i) == 0)
+        rollout_.next_values(t - 1, i) = rollout_.values(t, i);
+      if (terminated[static_cast<std::size_t>(i)]) rollout_.next_values(t, i) = 0.0;
       any_truncated |=
           truncated[static_cast<std::size_t>(i)] && !terminated[static_cast<std::size_t>(i)];
     }
@@ -486,9 +463,9 @@ class Trainer {
       const auto& final_values = critic_.forward(bootstrap_inputs_);
       for (Index i = 0; i < envs_count_; ++i)
         if (truncated[static_cast<std::size_t>(i)] && !terminated[static_cast<std::size_t>(i)])
-          next_values_(t, i) = final_values(0, i);
+          rollout_.next_values(t, i) = final_values(0, i);
     }
-    for (const auto& episode : envs_.take_finished_episodes()) {
+    for (const auto& episode : envs_.finished_episodes()) {
       recent_returns_.push_back(episode.episode_return);
       recent_lengths_.push_back(episode.length);
       if (recent_returns_.size() > 100) {
@@ -497,22 +474,12 @@ class Trainer {
       }
       ++episodes_this_iteration_;
     }
-  }
-
-  void compute_advantages() {
-    gae(rewards_, values_, next_values_, ends_, config_.gamma, config_.gae_lambda, advantages_,
-        returns_);
+    envs_.clear_finished_episodes();
   }
 
   IterationStats optimise() {
     const PpoLossConfig loss_config = config_.loss();
-    for (std::size_t m = 0; m < groups_; ++m) {  // sample (t, env) of group m as t * N + env
-      auto& samples = group_samples_[m];
-      std::size_t k = 0;
-      for (Index t = 0; t < steps_; ++t)
-        for (Index i = 0; i < chunk_; ++i)
-          samples[k++] = t * envs_count_ + static_cast<Index>(m) * chunk_ + i;
-    }
+    rollout_.begin_epochs();
     // Gradients start at zero; each Adam step zeroes them again in its pass over memory.
     core::zero_grad(actor_, critic_, log_std_);
     IterationStats stats;
@@ -520,13 +487,14 @@ class Trainer {
     double grad_norm_sum = 0;
     int updates = 0;
     for (int epoch = 0; epoch < config_.epochs; ++epoch) {
-      for (auto& samples : group_samples_) rng_.shuffle(samples.begin(), samples.end());
+      rollout_.shuffle(rng_);
       for (int j = 0; j < config_.minibatches; ++j) {
-        gather_minibatch(j);
+        rollout_.gather(j, config_.normalize_advantages);
         PpoLossStats minibatch;
         if (slice_observer_)
           for (std::size_t m = 0; m < groups_; ++m)
-            slice_observer_(m, mb_inputs_.middleCols(static_cast<Index>(m) * slice_, slice_));
+            slice_observer_(m, rollout_.mb_inputs.middleCols(
+                                   static_cast<Index>(m) * rollout_.slice(), rollout_.slice()));
         // The actor estimates all policies (HyperPPO: one batched GHN pass on the pool); the
         // architectures' losses and policy backward passes are independent and run in parallel;
         // the GHN backward (shared gradients) runs beside the critic on the other thread.
@@ -540,10 +508,10 @@ class Trainer {
           if (part == 0) {
             actor_.accumulate();
           } else {
-            mb_values_ = critic_.forward(mb_inputs_);
+            mb_values_ = critic_.forward(rollout_.mb_inputs);
             minibatch.value_loss =
-                ppo_value_loss(loss_config, mb_values_, mb_old_values_, mb_returns_,
-                               static_cast<double>(minibatch_), d_values_);
+                ppo_value_loss(loss_config, mb_values_, rollout_.mb_old_values, rollout_.mb_returns,
+                               static_cast<double>(rollout_.minibatch_size()), d_values_);
             critic_.backward(d_values_);
           }
         });
@@ -595,45 +563,18 @@ class Trainer {
   // Policy part of the loss for architecture m's slice of the minibatch, into group_[m].
   void policy_loss_of(std::size_t m, const PpoLossConfig& loss_config) {
     GroupWork& work = group_[m];
-    const Index begin = static_cast<Index>(m) * slice_;
+    const Index begin = static_cast<Index>(m) * rollout_.slice();
     auto& policy = actor_.policy(m);
-    work.mean = policy.forward(mb_inputs_.topRows(obs_dim).middleCols(begin, slice_));
-    work.actions = mb_actions_.middleCols(begin, slice_);
+    work.mean =
+        policy.forward(rollout_.mb_inputs.topRows(obs_dim).middleCols(begin, rollout_.slice()));
+    work.actions = rollout_.mb_actions.middleCols(begin, rollout_.slice());
     work.d_log_std.setZero(act_dim);
     work.stats = ppo_policy_loss(
         loss_config, work.mean, work.actions, log_std_.of(actor_.architecture_id(m)).value,
-        mb_old_log_probs_.segment(begin, slice_), mb_advantages_.segment(begin, slice_),
-        static_cast<double>(minibatch_), work.d_mean, work.d_log_std);
+        rollout_.mb_old_log_probs.segment(begin, rollout_.slice()),
+        rollout_.mb_advantages.segment(begin, rollout_.slice()),
+        static_cast<double>(rollout_.minibatch_size()), work.d_mean, work.d_log_std);
     policy.backward(work.d_mean);
-  }
-
-  void gather_minibatch(int j) {
-    for (std::size_t m = 0; m < groups_; ++m) {
-      const auto& samples = group_samples_[m];
-      for (Index k = 0; k < slice_; ++k) {
-        const Index sample = samples[static_cast<std::size_t>(j * slice_ + k)];
-        const Index t = sample / envs_count_;
-        const Index i = sample % envs_count_;
-        const Index column = static_cast<Index>(m) * slice_ + k;
-        std::copy_n(inputs_.col(sample).data(), critic_in, mb_inputs_.col(column).data());
-        std::copy_n(actions_.col(sample).data(), act_dim, mb_actions_.col(column).data());
-        mb_old_log_probs_[column] = log_probs_(t, i);
-        mb_advantages_[column] = advantages_(t, i);
-        mb_returns_[column] = returns_(t, i);
-        mb_old_values_[column] = values_(t, i);
-      }
-    }
-    if (config_.normalize_advantages && minibatch_ > 1) {
-      double sum = 0;
-      for (Index k = 0; k < minibatch_; ++k) sum += mb_advantages_[k];
-      const double mean = sum / static_cast<double>(minibatch_);
-      double squares = 0;
-      for (Index k = 0; k < minibatch_; ++k)
-        squares += (mb_advantages_[k] - mean) * (mb_advantages_[k] - mean);
-      const double std = std::sqrt(squares / static_cast<double>(minibatch_ - 1));
-      for (Index k = 0; k < minibatch_; ++k)
-        mb_advantages_[k] = (mb_advantages_[k] - mean) / (std + 1e-8);
-    }
   }
 
   // rl_games' KL-adaptive rule, per minibatch.
@@ -660,43 +601,6 @@ class Trainer {
     stats.mean_episode_length = sums[3] / sums[1];
   }
 
-  static std::string format_duration(double seconds) {
-    const long s = std::lround(std::max(seconds, 0.0));
-    char text[32];
-    if (s >= 3600)
-      std::snprintf(text, sizeof text, "%ldh%02ldm", s / 3600, (s / 60) % 60);
-    else
-      std::snprintf(text, sizeof text, "%ldm%02lds", s / 60, s % 60);
-    return text;
-  }
-
-  // Until the first episode ends there is no return to show: a dash instead of nan.
-  void print_progress(const IterationStats& s) const {
-    char episode_return[24] = "         -";
-    if (std::isfinite(s.mean_episode_return))
-      std::snprintf(episode_return, sizeof episode_return, "%10.2f", s.mean_episode_return);
-    std::fprintf(stderr, "iter %5ld/%ld | steps %10ld | %9.0f steps/s | return %s | ETA %s\n",
-                 s.iteration, total_iterations_, s.env_steps, s.steps_per_second, episode_return,
-                 format_duration(s.eta_seconds).c_str());
-  }
-
-  void append_csv(const IterationStats& s) {
-    const bool fresh =
-        !csv_header_written_ && !(std::filesystem::exists(config_.csv_log) && iteration_ > 1);
-    std::ofstream out(config_.csv_log, fresh ? std::ios::trunc : std::ios::app);
-    core::require(static_cast<bool>(out), "Trainer: cannot write CSV log '", config_.csv_log, "'");
-    if (fresh)
-      out << "iteration,env_steps,steps_per_second,mean_episode_return,mean_episode_length,"
-             "episodes,policy_loss,value_loss,entropy,approx_kl,clip_fraction,grad_norm,"
-             "learning_rate,communication_seconds\n";
-    csv_header_written_ = true;
-    out << s.iteration << ',' << s.env_steps << ',' << s.steps_per_second << ','
-        << s.mean_episode_return << ',' << s.mean_episode_length << ',' << s.episodes << ','
-        << s.policy_loss << ',' << s.value_loss << ',' << s.entropy << ',' << s.approx_kl << ','
-        << s.clip_fraction << ',' << s.grad_norm << ',' << s.learning_rate << ','
-        << s.communication_seconds << '\n';
-  }
-
   PpoConfig config_;
   Actor actor_;
   env::VecEnv<E>& envs_;
@@ -711,24 +615,14 @@ class Trainer {
   std::size_t groups_;
   int steps_;
   Index envs_count_;
-  Index chunk_ = 0;      // envs per architecture
-  Index slice_ = 0;      // samples per architecture per minibatch
-  Index minibatch_ = 0;  // samples per minibatch
+  Rollout<Scalar> rollout_;
 
-  // Rollout storage: sample (t, env) is column t * N + env; per-step scalars are T x N.
-  Batch<Scalar, critic_in> inputs_;
-  Batch<Scalar, act_dim> actions_;
-  Eigen::MatrixXd log_probs_, values_, rewards_, next_values_, ends_, advantages_, returns_;
   Matrix<double> current_obs_;
   Batch<Scalar, critic_in> step_inputs_;
   Batch<Scalar, critic_in> bootstrap_inputs_;
   Batch<Scalar, act_dim> noise_;
   Eigen::VectorXd step_rewards_;  // this step's rewards, scaled
 
-  // Minibatch storage: architecture m occupies columns [m * slice, (m + 1) * slice).
-  std::vector<std::vector<Index>> group_samples_;
-  Batch<Scalar, critic_in> mb_inputs_;
-  Batch<Scalar, act_dim> mb_actions_;
   // Per-architecture results of the parallel part of a minibatch.
   struct GroupWork {
     Batch<Scalar> mean, actions, d_mean;
@@ -736,7 +630,6 @@ class Trainer {
     PpoLossStats stats;
   };
   std::vector<GroupWork> group_;
-  Eigen::VectorXd mb_old_log_probs_, mb_advantages_, mb_returns_, mb_old_values_;
   Batch<Scalar, 1> mb_values_;  // the critic's output, a 1 x minibatch batch
   Batch<Scalar, 1> d_values_;
 
@@ -748,7 +641,7 @@ class Trainer {
   std::deque<double> recent_returns_;
   std::deque<double> recent_lengths_;
   IterationStats last_stats_;
-  bool csv_header_written_ = false;
+  CsvLog csv_log_;
   SliceObserver slice_observer_;
   bool stop_requested_ = false;
 
