@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "nasrl/core/error.hpp"
 
@@ -29,6 +30,51 @@ struct IterationStats {
   double learning_rate = 0;
   double eta_seconds = 0;
   double communication_seconds = 0;  // in collectives (distributed training), this iteration
+};
+
+// The returns and lengths of the last `capacity` finished episodes (the progress line's mean), in
+// a ring allocated once: a training loop that adds to it allocates nothing.
+class EpisodeWindow {
+ public:
+  explicit EpisodeWindow(std::size_t capacity = 100) : returns_(capacity), lengths_(capacity) {}
+
+  [[nodiscard]] std::size_t capacity() const { return returns_.size(); }
+  [[nodiscard]] std::size_t size() const { return size_; }
+  void clear() { first_ = size_ = 0; }
+
+  // Adds an episode; beyond capacity the oldest is dropped.
+  void add(double episode_return, double length) {
+    const std::size_t slot = (first_ + size_) % capacity();
+    returns_[slot] = episode_return;
+    lengths_[slot] = length;
+    if (size_ < capacity())
+      ++size_;
+    else
+      first_ = (first_ + 1) % capacity();
+  }
+
+  // Episode k, oldest first.
+  [[nodiscard]] double episode_return(std::size_t k) const {
+    return returns_[(first_ + k) % capacity()];
+  }
+  [[nodiscard]] double length(std::size_t k) const { return lengths_[(first_ + k) % capacity()]; }
+
+  // Sums oldest first, the order of the former deque's accumulate.
+  [[nodiscard]] double return_sum() const {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < size_; ++k) sum += episode_return(k);
+    return sum;
+  }
+  [[nodiscard]] double length_sum() const {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < size_; ++k) sum += length(k);
+    return sum;
+  }
+
+ private:
+  std::vector<double> returns_, lengths_;
+  std::size_t first_ = 0;
+  std::size_t size_ = 0;
 };
 
 // "1h02m" from 1 h and up, "3m07s" below.

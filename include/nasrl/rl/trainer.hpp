@@ -18,7 +18,6 @@
 #include <cmath>
 #include <concepts>
 #include <cstdio>
-#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -191,10 +190,10 @@ class Trainer {
     obs_norm_.save(writer, "obs_norm");
     return_norm_.save(writer, "return_norm");
     writer.add_matrix("trainer/current_obs", current_obs_);
-    Eigen::MatrixXd recent(2, static_cast<Index>(recent_returns_.size()));
-    for (std::size_t k = 0; k < recent_returns_.size(); ++k) {
-      recent(0, static_cast<Index>(k)) = recent_returns_[k];
-      recent(1, static_cast<Index>(k)) = recent_lengths_[k];
+    Eigen::MatrixXd recent(2, static_cast<Index>(recent_episodes_.size()));
+    for (std::size_t k = 0; k < recent_episodes_.size(); ++k) {
+      recent(0, static_cast<Index>(k)) = recent_episodes_.episode_return(k);
+      recent(1, static_cast<Index>(k)) = recent_episodes_.length(k);
     }
     // The window of the progress line's mean return.
     writer.add_int("trainer/recent_episode_count", recent.cols());
@@ -234,8 +233,7 @@ class Trainer {
     return_norm_.load(reader, "return_norm");
     current_obs_.resize(obs_dim, envs_count_);
     reader.read_matrix("trainer/current_obs", current_obs_);
-    recent_returns_.clear();
-    recent_lengths_.clear();
+    recent_episodes_.clear();
     if (reader.contains("trainer/recent_episodes")) {  // absent in checkpoints before 2026-12-12
       const auto count = reader.read_int("trainer/recent_episode_count");
       core::require(count >= 0 && count <= 100, "checkpoint '", path.string(),
@@ -243,8 +241,7 @@ class Trainer {
       Eigen::MatrixXd recent(2, static_cast<Index>(count));
       reader.read_matrix("trainer/recent_episodes", recent);
       for (Index k = 0; k < recent.cols(); ++k) {
-        recent_returns_.push_back(recent(0, k));
-        recent_lengths_.push_back(recent(1, k));
+        recent_episodes_.add(recent(0, k), recent(1, k));
       }
     }
     if (comm_ != nullptr && comm_->rank() > 0) {
@@ -366,7 +363,8 @@ class Trainer {
 
   void collect() {
     actor_.begin_iteration(rng_);
-    std::vector<std::size_t> ids(groups_);
+    std::vector<std::size_t>& ids = architecture_ids_;  // kept: no allocation per iteration
+    ids.resize(groups_);
     for (std::size_t m = 0; m < groups_; ++m) ids[m] = actor_.architecture_id(m);
     if (distributed()) {
       // Every rank steps the log-stds of every rank's architectures (their gradients arrive
@@ -466,12 +464,7 @@ class Trainer {
           rollout_.next_values(t, i) = final_values(0, i);
     }
     for (const auto& episode : envs_.finished_episodes()) {
-      recent_returns_.push_back(episode.episode_return);
-      recent_lengths_.push_back(episode.length);
-      if (recent_returns_.size() > 100) {
-        recent_returns_.pop_front();
-        recent_lengths_.pop_front();
-      }
+      recent_episodes_.add(episode.episode_return, episode.length);
       ++episodes_this_iteration_;
     }
     envs_.clear_finished_episodes();
@@ -589,10 +582,9 @@ class Trainer {
 
   // Means over the last 100 episodes of each rank, pooled over ranks.
   void fill_episode_stats(IterationStats& stats) {
-    std::array<double, 4> sums{
-        static_cast<double>(episodes_this_iteration_), static_cast<double>(recent_returns_.size()),
-        std::accumulate(recent_returns_.begin(), recent_returns_.end(), 0.0),
-        std::accumulate(recent_lengths_.begin(), recent_lengths_.end(), 0.0)};
+    std::array<double, 4> sums{static_cast<double>(episodes_this_iteration_),
+                               static_cast<double>(recent_episodes_.size()),
+                               recent_episodes_.return_sum(), recent_episodes_.length_sum()};
     if (distributed()) communicate([&](core::Communicator& comm) { comm.allreduce_sum(sums); });
     episodes_this_iteration_ = 0;
     stats.episodes = static_cast<long>(sums[0]);
@@ -621,7 +613,8 @@ class Trainer {
   Batch<Scalar, critic_in> step_inputs_;
   Batch<Scalar, critic_in> bootstrap_inputs_;
   Batch<Scalar, act_dim> noise_;
-  Eigen::VectorXd step_rewards_;  // this step's rewards, scaled
+  std::vector<std::size_t> architecture_ids_;  // of this iteration's groups (all ranks')
+  Eigen::VectorXd step_rewards_;               // this step's rewards, scaled
 
   // Per-architecture results of the parallel part of a minibatch.
   struct GroupWork {
@@ -638,8 +631,7 @@ class Trainer {
   long total_iterations_ = 0;
   bool started_ = false;
   long episodes_this_iteration_ = 0;
-  std::deque<double> recent_returns_;
-  std::deque<double> recent_lengths_;
+  EpisodeWindow recent_episodes_;
   IterationStats last_stats_;
   CsvLog csv_log_;
   SliceObserver slice_observer_;

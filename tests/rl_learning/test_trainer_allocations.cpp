@@ -1,0 +1,30 @@
+// A warm PPO trainer allocates nothing per iteration: the rollout, the minibatches, the policy and
+// critic workspaces, the rewards and the finished-episode records all reuse their storage.
+#include "../support/counting_new.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <nasrl/env/pendulum.hpp>
+#include <nasrl/rl/ppo.hpp>
+
+using namespace nasrl;
+
+TEST_CASE("a warm PPO trainer allocates nothing per iteration, across episode ends",
+          "[trainer][alloc]") {
+  rl::PpoConfig config;
+  config.num_envs = 16;
+  config.rollout_steps = 32;
+  config.env_threads = 1;
+  config.progress = false;
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 1, 1);
+  rl::Ppo<env::Pendulum> ppo(config, envs, core::Rng{3});
+  const long per_iteration = config.samples_per_iteration();
+  ppo.train(3 * per_iteration);
+  const long before = operator_new_calls.load();
+  // 57 more iterations, 1824 steps: every env ends 9 episodes (200 steps each), 144 in all, so
+  // the progress line's window of the last 100 episodes wraps around.
+  ppo.train(60 * per_iteration);
+  CHECK(operator_new_calls.load() - before == 0);
+  CHECK(ppo.iteration() == 60);
+  CHECK(std::isfinite(ppo.last_stats().mean_episode_return));
+}
