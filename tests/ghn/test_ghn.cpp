@@ -356,9 +356,8 @@ TEST_CASE("estimated tensors follow the tile layout and the normalisation", "[gh
         const double raw = decoder.out_weight.value.col(row).dot(z) + decoder.out_bias.value(row);
         // Float sums of 128 products agree to rounding of the sum of their magnitudes, not of
         // the (possibly cancelling) result.
-        const double magnitude =
-            decoder.out_weight.value.col(row).cwiseAbs().dot(z.cwiseAbs()) +
-            std::abs(decoder.out_bias.value(row));
+        const double magnitude = decoder.out_weight.value.col(row).cwiseAbs().dot(z.cwiseAbs()) +
+                                 std::abs(decoder.out_bias.value(row));
         CHECK(w(i, j) == Approx(raw * scale).epsilon(1e-5).margin(1e-6 * magnitude * scale));
       }
     const auto y = cache.bias_features().col(static_cast<Index>(l));

@@ -213,7 +213,7 @@ class ReturnNorm {
       statistics_.update(discounted_.transpose());
       if (also_into != nullptr) also_into->update(discounted_.transpose());
     }
-    const double scale = 1.0 / std::sqrt(statistics_.variance(0) + 1e-8);
+    const double scale = scale_factor();
     for (Index i = 0; i < rewards.size(); ++i) {
       rewards[i] = std::clamp(rewards[i] * scale, -clip_, clip_);
       if (ended(i)) discounted_[i] = 0.0;
