@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <nasrl/core/adam.hpp>
+#include <nasrl/core/thread_pool.hpp>
 
 using nasrl::core::Adam;
 using nasrl::core::AdamConfig;
@@ -14,6 +15,16 @@ struct TwoParams {
   void visit_params(F&& f) {
     f(a);
     f(b);
+  }
+};
+// Longer than one chunk of GradNormClipper, so that the norm is a sum of several partial sums.
+struct LongParams {
+  Param<float, nasrl::Dynamic, 1> p{700'000, 1};
+  Param<float, nasrl::Dynamic, 1> q{3, 1};
+  template <class F>
+  void visit_params(F&& f) {
+    f(p);
+    f(q);
   }
 };
 struct OneParam {
@@ -66,6 +77,29 @@ TEST_CASE("global gradient clipping scales all gradients to the max norm", "[ada
   REQUIRE(model.a.grad(0) == Approx(0.6).epsilon(1e-9));
   REQUIRE(nasrl::core::clip_grad_norm(10.0, model) == Approx(1.0).epsilon(1e-9));
   REQUIRE(model.a.grad(0) == Approx(0.6).epsilon(1e-9));
+}
+
+TEST_CASE("gradient clipping on a pool gives bitwise the same result for any thread count",
+          "[adam]") {
+  auto clipped = [](int threads, double& norm) {
+    LongParams model;
+    for (nasrl::Index i = 0; i < model.p.grad.size(); ++i)
+      model.p.grad(i) = static_cast<float>(std::sin(0.001 * static_cast<double>(i)));
+    model.q.grad << 1.0f, 2.0f, 3.0f;
+    nasrl::core::ThreadPool pool(threads);
+    nasrl::core::GradNormClipper clipper;
+    norm = clipper.clip(pool, 1.0, model);
+    return Eigen::VectorXf(model.p.grad);
+  };
+  double reference = 14.0;
+  for (nasrl::Index i = 0; i < 700'000; ++i)
+    reference += std::pow(static_cast<float>(std::sin(0.001 * static_cast<double>(i))), 2);
+  double norm1 = 0, norm3 = 0;
+  const auto one = clipped(1, norm1);
+  REQUIRE(norm1 == Approx(std::sqrt(reference)).epsilon(1e-5));
+  REQUIRE(clipped(3, norm3) == one);
+  REQUIRE(norm3 == norm1);
+  REQUIRE(one.norm() == Approx(1.0).epsilon(1e-4));
 }
 
 TEST_CASE("invalid optimiser settings name the value", "[adam]") {

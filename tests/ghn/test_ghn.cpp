@@ -260,9 +260,16 @@ TEST_CASE("batched estimate and backward equal one architecture after the other 
   core::zero_grad(ghn);
   ghn.backward_batch(batch_caches, policies);
   const auto batched = gradients();
+  // The decoder pass's tasks in reverse order, as a thread pool may run them.
+  core::zero_grad(ghn);
+  ghn.backward_batch(batch_caches, policies, nullptr, [](std::size_t n, auto&& task) {
+    for (std::size_t i = n; i-- > 0;) task(i);
+  });
+  const auto reversed = gradients();
   for (std::size_t i = 0; i < one_by_one.size(); ++i) {
     INFO("param " << i);
-    CHECK(batched[i] == one_by_one[i]);
+    CHECK((batched[i].array() == one_by_one[i].array()).all());
+    CHECK((reversed[i].array() == one_by_one[i].array()).all());
   }
   // Factored records of the batch are those of one by one, in the same order.
   std::vector<float> records, batch_records;

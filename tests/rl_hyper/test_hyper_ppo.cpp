@@ -174,7 +174,7 @@ TEST_CASE("HyperPPO learns Pendulum across architectures", "[hyperppo][slow]") {
   REQUIRE(median(end) > 0.6 * median(start));  // >= 40 % better (returns are negative)
 }
 
-TEST_CASE("HyperPPO gives bitwise the same parameters with 1 and 2 threads", "[hyperppo]") {
+TEST_CASE("HyperPPO gives bitwise the same parameters with 1, 2 and 3 threads", "[hyperppo]") {
   const auto space = arch::SearchSpace::mlp({4, 8, 16}, 2);
   auto run = [&](int threads) {
     rl::PpoConfig config = small_config();
@@ -187,5 +187,7 @@ TEST_CASE("HyperPPO gives bitwise the same parameters with 1 and 2 threads", "[h
     trainer.critic().visit_params([&](auto& p) { values.push_back(p.value); });
     return values;
   };
-  REQUIRE(run(1) == run(2));
+  const auto one = run(1);
+  REQUIRE(one == run(2));
+  REQUIRE(one == run(3));
 }

@@ -174,40 +174,85 @@ class Adam {
   std::vector<Task> tasks_;  // reused: no allocation once it has grown
 };
 
-namespace detail {
-// Through flat arrays: one instantiation per scalar type, whatever the parameter shapes.
-template <class M>
-double squared_norm(const M& m) {
-  using S = typename M::Scalar;
-  return static_cast<double>(
-      Eigen::Map<const Eigen::Array<S, Eigen::Dynamic, 1>>(m.data(), m.size()).square().sum());
-}
-template <class M>
-void scale(M& m, double factor) {
-  using S = typename M::Scalar;
-  Eigen::Map<Eigen::Array<S, Eigen::Dynamic, 1>>(m.data(), m.size()) *= static_cast<S>(factor);
-}
-}  // namespace detail
+// Gradient-norm clipping over a thread pool, with buffers kept between calls (no allocation once
+// warm). The norm sums fixed chunks of every gradient in chunk order, so it does not depend on the
+// thread count (a gradient within one chunk is one term, as a whole-array sum).
+class GradNormClipper {
+ public:
+  // Euclidean norm of all gradients of all models together.
+  template <class... Models>
+  double norm(ThreadPool& pool, Models&... models) {
+    tasks_.clear();
+    (models.visit_params([&](auto& param) {
+      using S = typename std::remove_reference_t<decltype(param)>::scalar_type;
+      for (Index begin = 0; begin < param.grad.size(); begin += chunk)
+        tasks_.push_back({param.grad.data(), begin,
+                          std::min<Index>(param.grad.size(), begin + chunk), &squared_norm_of<S>,
+                          &scale_of<S>});
+    }),
+     ...);
+    partial_.resize(tasks_.size());
+    pool.parallel_for(tasks_.size(), [&](std::size_t i) {
+      const Task& task = tasks_[i];
+      partial_[i] = task.squared_norm(task.data, task.first, task.last);
+    });
+    double sum = 0;
+    for (double part : partial_) sum += part;
+    return std::sqrt(sum);
+  }
 
-// Euclidean norm of all gradients of all models together.
+  // Scales all gradients so that their global norm is at most max_norm; returns the norm before
+  // clipping (a non-finite norm is returned unchanged and nothing is scaled, so callers can stop).
+  template <class... Models>
+  double clip(ThreadPool& pool, double max_norm, Models&... models) {
+    require(max_norm > 0, "clip_grad_norm: max_norm = ", max_norm, ", expected > 0");
+    const double total = norm(pool, models...);
+    if (std::isfinite(total) && total > max_norm) {
+      const double factor = max_norm / (total + 1e-12);
+      pool.parallel_for(tasks_.size(), [&](std::size_t i) {
+        const Task& task = tasks_[i];
+        task.scale(task.data, task.first, task.last, factor);
+      });
+    }
+    return total;
+  }
+
+ private:
+  // Through flat arrays: one instantiation per scalar type, whatever the parameter shapes.
+  template <class S>
+  static double squared_norm_of(void* data, Index first, Index last) {
+    return static_cast<double>(Eigen::Map<const Eigen::Array<S, Eigen::Dynamic, 1>>(
+                                   static_cast<S*>(data) + first, last - first)
+                                   .square()
+                                   .sum());
+  }
+  template <class S>
+  static void scale_of(void* data, Index first, Index last, double factor) {
+    Eigen::Map<Eigen::Array<S, Eigen::Dynamic, 1>>(static_cast<S*>(data) + first, last - first) *=
+        static_cast<S>(factor);
+  }
+  struct Task {
+    void* data;
+    Index first;
+    Index last;
+    double (*squared_norm)(void*, Index, Index);
+    void (*scale)(void*, Index, Index, double);
+  };
+  static constexpr Index chunk = 1 << 18;
+  std::vector<Task> tasks_;
+  std::vector<double> partial_;
+};
+
+// The same on the calling thread, for code outside a training loop.
 template <class... Models>
 double global_grad_norm(Models&... models) {
-  double sum = 0;
-  (models.visit_params([&](auto& param) { sum += detail::squared_norm(param.grad); }), ...);
-  return std::sqrt(sum);
+  ThreadPool serial(1);
+  return GradNormClipper{}.norm(serial, models...);
 }
-
-// Scales all gradients so that their global norm is at most max_norm; returns the norm before
-// clipping (a non-finite norm is returned unchanged and nothing is scaled, so callers can stop).
 template <class... Models>
 double clip_grad_norm(double max_norm, Models&... models) {
-  require(max_norm > 0, "clip_grad_norm: max_norm = ", max_norm, ", expected > 0");
-  const double norm = global_grad_norm(models...);
-  if (std::isfinite(norm) && norm > max_norm) {
-    const double scale = max_norm / (norm + 1e-12);
-    (models.visit_params([&](auto& param) { detail::scale(param.grad, scale); }), ...);
-  }
-  return norm;
+  ThreadPool serial(1);
+  return GradNormClipper{}.clip(serial, max_norm, models...);
 }
 
 enum class Schedule { constant, linear };

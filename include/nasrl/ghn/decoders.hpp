@@ -59,6 +59,9 @@ class WeightDecoder {
   static constexpr int d1 = Config.decoder_hidden;
   static constexpr int d2 = Config.decoder_features;
   static constexpr Index tile = Config.max_tile;
+  // Tile rows per parallel task of decode() and backward_block() (fixed: results must not
+  // depend on the thread count).
+  static constexpr Index rows_per_task = 16;
   // Dynamic storage (sizes from Config at run time): every GhnConfig shares one set of Eigen
   // kernels. The per-column loops use stack buffers of compile-time length seen through dynamic
   // maps: fixed-size Eigen vectors of 128 or 256 entries would be unrolled into hundreds of
@@ -78,18 +81,26 @@ class WeightDecoder {
     Nodes input_grad;
     Vector<Scalar> row;
     Vector<Scalar> full;
-    // backward_block: every layer of the batch in (m, l) order, the ones that use the current
-    // tile row (indices into layers) and their normalised gradients of that row (one column each).
+    // backward_block: every layer of the batch in (m, l) order.
     struct Layer {
       const Scalar* features = nullptr;  // d2
       Scalar* feature_grad = nullptr;    // d2
       Index rows = 0;                    // tile rows used
       Index cols = 0;                    // tile columns used
       std::size_t record = 0;            // where its factored record starts
+      std::size_t group = 0;             // its (m, l) in the batch
+      Index index = 0;
+    };
+    // One task's rows_per_task tile rows: the layers that use the current row (indices into
+    // layers), their normalised gradients of that row (one column each), and their feature
+    // gradients summed over the task's rows (one column per layer).
+    struct RowTask {
+      std::vector<std::size_t> active;
+      Matrix<Scalar> tile_rows;
+      Matrix<Scalar> feature_grad;
     };
     std::vector<Layer> layers;
-    std::vector<std::size_t> active;
-    Matrix<Scalar> tile_rows;
+    std::vector<RowTask> tasks;
   };
 
   explicit WeightDecoder(core::Rng& rng) {
@@ -185,28 +196,26 @@ class WeightDecoder {
   // Sizes the gradient workspace for `nodes` weight nodes (single-group use of backward_block).
   static void begin_backward(Index nodes, GradWorkspace& g) { g.feature_grad.resize(d2, nodes); }
 
-  // The transpose of decode(), in the same tile-row order, for `groups` architectures at once:
-  // accumulates the last Linear's gradients from dL/dtarget (grad_of(m, l)) and sets
-  // feature_grad_of(m).col(l) (d2 x layers of group m; zeroed here). Every output gradient is a
-  // sum over the layers that use it in (m, l) order, so the result does not depend on how many
-  // groups are batched. With `factored`, the last Linear's gradients are appended there instead
-  // of accumulated (see apply_factored): per layer, in (m, l) order, the record [rows, cols,
-  // feature column (d2), normalised tile gradient (rows x cols, row-major)], about out * in
-  // values instead of d2 * T * T.
-  template <class FeaturesOf, class GradOf, class FeatureGradOf>
+  // The transpose of decode(), for `groups` architectures at once: accumulates the last
+  // Linear's gradients from dL/dtarget (grad_of(m, l)) and sets feature_grad_of(m).col(l) (d2 x
+  // layers of group m). Every output gradient is a sum over the layers that use it in (m, l)
+  // order, and every feature gradient a sum over fixed blocks of rows_per_task tile rows in row
+  // order, so the result depends neither on how many groups are batched nor on how parallel(n,
+  // task) runs the blocks (each block writes its own outputs). With `factored`, the last
+  // Linear's gradients are appended there instead of accumulated (see apply_factored): per
+  // layer, in (m, l) order, the record [rows, cols, feature column (d2), normalised tile gradient
+  // (rows x cols, row-major)], about out * in values instead of d2 * T * T.
+  template <class FeaturesOf, class GradOf, class FeatureGradOf, class Parallel>
   void backward_block(std::size_t groups, FeaturesOf&& features_of, GradOf&& grad_of,
                       FeatureGradOf&& feature_grad_of, GradWorkspace& g,
-                      std::vector<Scalar>* factored = nullptr) {
+                      std::vector<Scalar>* factored, Parallel&& parallel) {
     Index max_rows = 0, layers = 0;
     for (std::size_t m = 0; m < groups; ++m) {
-      feature_grad_of(m).setZero();
       layers += features_of(m).cols();
       for (Index l = 0; l < features_of(m).cols(); ++l)
         max_rows = std::max(max_rows, within_tile(grad_of(m, l).rows()));
     }
     g.layers.resize(static_cast<std::size_t>(layers));
-    g.active.resize(static_cast<std::size_t>(layers));
-    if (g.tile_rows.cols() < layers) g.tile_rows.resize(tile, layers);
     std::size_t k = 0;
     for (std::size_t m = 0; m < groups; ++m) {
       const auto& features = features_of(m);
@@ -214,8 +223,13 @@ class WeightDecoder {
       for (Index l = 0; l < features.cols(); ++l, ++k) {
         const auto& grad = grad_of(m, l);
         auto& layer = g.layers[k];
-        layer = {features.col(l).data(), feature_grad.col(l).data(), within_tile(grad.rows()),
-                 within_tile(grad.cols()), 0};
+        layer = {features.col(l).data(),
+                 feature_grad.col(l).data(),
+                 within_tile(grad.rows()),
+                 within_tile(grad.cols()),
+                 0,
+                 m,
+                 l};
         if (factored == nullptr) continue;
         layer.record = factored->size();
         factored->resize(layer.record + static_cast<std::size_t>(2 + d2 + layer.rows * layer.cols));
@@ -224,24 +238,27 @@ class WeightDecoder {
         Eigen::Map<Vector<Scalar>>(factored->data() + layer.record + 2, d2) = features.col(l);
       }
     }
-    for (Index r = 0; r < max_rows; ++r) {
-      // The normalised gradient of tile row r of every layer that uses it, one column each.
-      Index active = 0;
-      k = 0;
-      for (std::size_t m = 0; m < groups; ++m)
-        for (Index l = 0; l < features_of(m).cols(); ++l, ++k) {
-          const auto& layer = g.layers[k];
-          if (r >= layer.rows) continue;
-          const auto& grad = grad_of(m, l);
-          auto row = g.tile_rows.col(active).head(layer.cols);
-          detail::gather_tile_row(grad, r, tile, layer.cols, row);
-          row *= normaliser(grad.cols());
-          if (factored != nullptr)
-            Eigen::Map<Vector<Scalar>>(factored->data() + layer.record + 2 + d2 + r * layer.cols,
-                                       layer.cols) = row;
-          g.active[static_cast<std::size_t>(active++)] = k;
-        }
-      accumulate_tile_row(r, g, active, factored == nullptr);
+    const auto tasks = static_cast<std::size_t>((max_rows + rows_per_task - 1) / rows_per_task);
+    if (g.tasks.size() < tasks) g.tasks.resize(tasks);  // grows only: no allocation once warm
+    parallel(tasks, [&](std::size_t t) {
+      auto& task = g.tasks[t];
+      task.active.resize(static_cast<std::size_t>(layers));
+      if (task.tile_rows.cols() < layers) task.tile_rows.resize(tile, layers);
+      if (task.feature_grad.cols() < layers) task.feature_grad.resize(d2, layers);
+      task.feature_grad.leftCols(layers).setZero();
+      const Index begin = static_cast<Index>(t) * rows_per_task;
+      for (Index r = begin; r < std::min(max_rows, begin + rows_per_task); ++r)
+        backward_tile_row(r, grad_of, g, task, factored);
+    });
+    // Each layer's feature gradient: its blocks' sums, in block order.
+    for (std::size_t i = 0; i < g.layers.size(); ++i) {
+      const auto& layer = g.layers[i];
+      Eigen::Map<Vector<Scalar>> target(layer.feature_grad, d2);
+      const auto column = static_cast<Index>(i);
+      target = g.tasks[0].feature_grad.col(column);
+      const auto blocks =
+          static_cast<std::size_t>((layer.rows + rows_per_task - 1) / rows_per_task);
+      for (std::size_t t = 1; t < blocks; ++t) target += g.tasks[t].feature_grad.col(column);
     }
   }
 
@@ -332,16 +349,38 @@ class WeightDecoder {
   core::Param<Scalar, Dynamic, 1> out_bias;  // tile*tile
 
  private:
-  // One pass over the decoder columns of tile row r for the layers g.active[0:active] (their
-  // row gradients in g.tile_rows): a column's weight gradient is loaded once and updated by every
-  // layer in turn (with_weights), and every layer's feature gradient gets the column's weights
-  // times its entry. A rank-1 update and a matrix-vector product per layer instead would read the
-  // row's d2 x T block (128 KiB by default, from L2) twice per layer. Per output the sums run
-  // over the layers in (m, l) order, as apply_factored's do.
-  void accumulate_tile_row(Index r, GradWorkspace& g, Index active, bool with_weights) {
+  // Tile row r of every layer that uses it: the normalised row gradients into task.tile_rows
+  // (and the factored records), then one pass over the row's decoder columns.
+  template <class GradOf>
+  void backward_tile_row(Index r, GradOf& grad_of, GradWorkspace& g,
+                         typename GradWorkspace::RowTask& task, std::vector<Scalar>* factored) {
+    Index active = 0;
+    for (std::size_t k = 0; k < g.layers.size(); ++k) {
+      const auto& layer = g.layers[k];
+      if (r >= layer.rows) continue;
+      const auto& grad = grad_of(layer.group, layer.index);
+      auto row = task.tile_rows.col(active).head(layer.cols);
+      detail::gather_tile_row(grad, r, tile, layer.cols, row);
+      row *= normaliser(grad.cols());
+      if (factored != nullptr)
+        Eigen::Map<Vector<Scalar>>(factored->data() + layer.record + 2 + d2 + r * layer.cols,
+                                   layer.cols) = row;
+      task.active[static_cast<std::size_t>(active++)] = k;
+    }
+    accumulate_tile_row(r, g, task, active, factored == nullptr);
+  }
+
+  // One pass over the decoder columns of tile row r for the layers task.active[0:active] (their
+  // row gradients in task.tile_rows): a column's weight gradient is loaded once and updated by
+  // every layer in turn (with_weights), and every layer's feature gradient (in task) gets the
+  // column's weights times its entry. A rank-1 update and a matrix-vector product per layer
+  // instead would read the row's d2 x T block (128 KiB by default, from L2) twice per layer. Per
+  // output the sums run over the layers in (m, l) order, as apply_factored's do.
+  void accumulate_tile_row(Index r, const GradWorkspace& g, typename GradWorkspace::RowTask& task,
+                           Index active, bool with_weights) {
     Index width = 0;
     for (Index a = 0; a < active; ++a)
-      width = std::max(width, g.layers[g.active[static_cast<std::size_t>(a)]].cols);
+      width = std::max(width, g.layers[task.active[static_cast<std::size_t>(a)]].cols);
     // Loops of the compile-time length d2 over a local accumulator: the compiler keeps it in
     // vector registers across the layers.
     std::array<Scalar, static_cast<std::size_t>(d2)> weight_grad;
@@ -352,15 +391,17 @@ class WeightDecoder {
       Scalar bias_grad = out_bias.grad(column, 0);
       if (with_weights) std::copy_n(stored_grad, d2, weight_grad.begin());
       for (Index a = 0; a < active; ++a) {
-        const auto& layer = g.layers[g.active[static_cast<std::size_t>(a)]];
+        const std::size_t k = task.active[static_cast<std::size_t>(a)];
+        const auto& layer = g.layers[k];
         if (j >= layer.cols) continue;
-        const Scalar x = g.tile_rows(j, a);
+        const Scalar x = task.tile_rows(j, a);
         if (with_weights) {
-          for (std::size_t k = 0; k < weight_grad.size(); ++k)
-            weight_grad[k] += x * layer.features[k];
+          for (std::size_t i = 0; i < weight_grad.size(); ++i)
+            weight_grad[i] += x * layer.features[i];
           bias_grad += x;
         }
-        for (Index k = 0; k < d2; ++k) layer.feature_grad[k] += x * weights[k];
+        Scalar* feature_grad = task.feature_grad.col(static_cast<Index>(k)).data();
+        for (Index i = 0; i < d2; ++i) feature_grad[i] += x * weights[i];
       }
       if (!with_weights) continue;
       std::copy_n(weight_grad.begin(), d2, stored_grad);

@@ -126,7 +126,7 @@ class GraphHyperNetwork {
       return policies[m].weight(static_cast<std::size_t>(l)).value;
     };
     const Index rows = Weights::rows_needed(archs.size(), features_of, target_of);
-    constexpr Index rows_per_task = 16;
+    constexpr Index rows_per_task = Weights::rows_per_task;
     parallel(static_cast<std::size_t>((rows + rows_per_task - 1) / rows_per_task),
              [&](std::size_t task) {
                const Index begin = static_cast<Index>(task) * rows_per_task;
@@ -167,8 +167,11 @@ class GraphHyperNetwork {
 
   // backward() of several estimates at once, bitwise the same as one after the other: the
   // weight decoder's rows and gradient rows that one tile row touches are visited once for all.
+  // parallel(n, task) runs the decoder pass's blocks of tile rows (as in estimate_batch; the
+  // result does not depend on how).
+  template <class Parallel = SerialFor>
   void backward_batch(std::span<const EstimateCache> caches, std::span<const Policy> policies,
-                      std::vector<Scalar>* factored = nullptr) {
+                      std::vector<Scalar>* factored = nullptr, Parallel&& parallel = {}) {
     core::require(caches.size() == policies.size(),
                   "GraphHyperNetwork::backward_batch: ", caches.size(), " caches for ",
                   policies.size(), " policies, expected one each");
@@ -195,7 +198,7 @@ class GraphHyperNetwork {
           return batch_feature_grad_.middleCols(batch_first_[m],
                                                 static_cast<Index>(caches[m].graph_.num_layers()));
         },
-        batch_scratch_, factored);
+        batch_scratch_, factored, parallel);
     for (std::size_t m = 0; m < caches.size(); ++m) {
       const auto n = static_cast<Index>(caches[m].graph_.num_layers());
       backward_rest(caches[m], policies[m], batch_feature_grad_.middleCols(batch_first_[m], n));

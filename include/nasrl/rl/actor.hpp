@@ -7,7 +7,8 @@
 //
 // Actor interface used by rl::Trainer:
 //   groups(), begin_iteration(rng), policy(m), architecture_id(m), critic_features(m, out),
-//   refresh(pool) before each minibatch's losses, accumulate() after the policies' backward,
+//   refresh(pool) before each minibatch's losses, accumulate(pool, beside) after the policies'
+//   backward (runs beside() once, on the pool if the actor has parallel work of its own),
 //   visit_params(f) over the trainable parameters, save(writer, prefix), load(reader, prefix).
 
 #include <cmath>
@@ -53,7 +54,10 @@ class FixedActor {
   template <class Out>
   void critic_features(std::size_t, Out&&) const {}
   void refresh(core::ThreadPool&) {}
-  void accumulate() {}
+  template <class Beside>
+  void accumulate(core::ThreadPool&, Beside&& beside) {
+    beside();
+  }
 
   template <class F>
   void visit_params(F&& f) {

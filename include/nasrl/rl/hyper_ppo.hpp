@@ -77,9 +77,23 @@ class GhnActor {
     ghn_.estimate_batch(archs_, caches_, policies_,
                         [&](std::size_t n, auto&& task) { pool.parallel_for(n, task); });
   }
-  // After the policies' backward: their gradients into the GHN's, in one batch.
-  void accumulate() {
-    ghn_.backward_batch(caches_, policies_, factor_gradients_ ? &factored_ : nullptr);
+  // After the policies' backward: their gradients into the GHN's, in one batch, the decoder
+  // pass's blocks on the pool with `beside` (the trainer's critic) as one more task.
+  template <class Beside>
+  void accumulate(core::ThreadPool& pool, Beside&& beside) {
+    bool beside_done = false;
+    auto parallel = [&](std::size_t n, auto&& task) {
+      const std::size_t extra = beside_done ? 0 : 1;
+      pool.parallel_for(n + extra, [&](std::size_t i) {
+        if (i < extra)
+          beside();
+        else
+          task(i - extra);
+      });
+      beside_done = true;
+    };
+    ghn_.backward_batch(caches_, policies_, factor_gradients_ ? &factored_ : nullptr, parallel);
+    if (!beside_done) beside();
   }
 
   // Data-parallel training: instead of all-reducing the weight decoder's 128 x 65 536 gradient,

@@ -489,23 +489,20 @@ class Trainer {
                                    static_cast<Index>(m) * rollout_.slice(), rollout_.slice()));
         // The actor estimates all policies (HyperPPO: one batched GHN pass on the pool); the
         // architectures' losses and policy backward passes are independent and run in parallel;
-        // the GHN backward (shared gradients) runs beside the critic on the other thread.
+        // the GHN backward (shared gradients, its decoder pass on the pool) runs with the critic
+        // as one more task.
         actor_.refresh(pool_);
         pool_.parallel_for(groups_, [&](std::size_t m) { policy_loss_of(m, loss_config); });
         for (std::size_t m = 0; m < groups_; ++m) {
           minibatch += group_[m].stats;
           log_std_.of(actor_.architecture_id(m)).grad += group_[m].d_log_std;
         }
-        pool_.parallel_for(2, [&](std::size_t part) {
-          if (part == 0) {
-            actor_.accumulate();
-          } else {
-            mb_values_ = critic_.forward(rollout_.mb_inputs);
-            minibatch.value_loss =
-                ppo_value_loss(loss_config, mb_values_, rollout_.mb_old_values, rollout_.mb_returns,
-                               static_cast<double>(rollout_.minibatch_size()), d_values_);
-            critic_.backward(d_values_);
-          }
+        actor_.accumulate(pool_, [&] {
+          mb_values_ = critic_.forward(rollout_.mb_inputs);
+          minibatch.value_loss =
+              ppo_value_loss(loss_config, mb_values_, rollout_.mb_old_values, rollout_.mb_returns,
+                             static_cast<double>(rollout_.minibatch_size()), d_values_);
+          critic_.backward(d_values_);
         });
         if (distributed()) {
           communicate([&](core::Communicator& comm) {
@@ -524,7 +521,7 @@ class Trainer {
             minibatch = PpoLossStats{values[0], values[1], values[2], values[3], values[4]};
           });
         }
-        const double norm = core::clip_grad_norm(config_.max_grad_norm, actor_, critic_, log_std_);
+        const double norm = clipper_.clip(pool_, config_.max_grad_norm, actor_, critic_, log_std_);
         const double loss = minibatch.total(loss_config);
         if (!std::isfinite(loss) || !std::isfinite(norm)) {
           std::ostringstream message;
@@ -599,6 +596,7 @@ class Trainer {
   Critic critic_;
   LogStd<Scalar> log_std_;
   core::Adam adam_;
+  core::GradNormClipper clipper_;
   core::ThreadPool pool_;  // training threads (config.env_threads), idle while envs step
   RunningNorm<obs_dim> obs_norm_;
   ReturnNorm return_norm_;
