@@ -22,6 +22,18 @@ foreach(dir IN LISTS nasrl_example_dirs)
   nasrl_native(${name})
 endforeach()
 
+# The main job's GHN size (the weight decoder's feature width; 128 = the HyperPPO reference).
+set(NASRL_MAIN_JOB_GHN_FEATURES 128 CACHE STRING
+    "hyperppo_quadrotor: the GHN weight decoder's feature width (128 = the HyperPPO reference)")
+if(NOT NASRL_MAIN_JOB_GHN_FEATURES MATCHES "^[1-9][0-9]*$")
+  message(FATAL_ERROR "NASRL_MAIN_JOB_GHN_FEATURES = '${NASRL_MAIN_JOB_GHN_FEATURES}', expected a "
+                      "positive whole number (128 = the HyperPPO reference)")
+endif()
+if(TARGET hyperppo_quadrotor)
+  target_compile_definitions(hyperppo_quadrotor
+                             PRIVATE NASRL_MAIN_JOB_GHN_FEATURES=${NASRL_MAIN_JOB_GHN_FEATURES})
+endif()
+
 # The main job checks its flags before it trains: a bad value gets an error naming the flag.
 if(NASRL_BUILD_TESTS AND TARGET hyperppo_quadrotor)
   function(nasrl_main_job_flag_test name expected)

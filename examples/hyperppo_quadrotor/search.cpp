@@ -146,6 +146,8 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
                          {"seed", config.seed},
                          {"std_mode", rl::to_string(config.std_mode)},
                          {"ranks", comm.size()},
+                         {"ghn_decoder_features", trainer.ghn().config.decoder_features},
+                         {"ghn_params", core::num_params(trainer.ghn())},
                          {"max", nasrl_examples::row_json(picks.max)}};
   for (std::size_t s = 0; s < staged.stages.size(); ++s)
     results["stages"].push_back({{"episodes", staged.stages[s].episodes},

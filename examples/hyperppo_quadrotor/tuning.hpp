@@ -9,7 +9,15 @@
 
 namespace hyperppo_quadrotor {
 
-using Search = nasrl::rl::HyperPpo<Quad>;
+// The weight decoder's feature width: the HyperPPO reference's 128 unless the build chose
+// another (CMake NASRL_MAIN_JOB_GHN_FEATURES; its last Linear, features x 65 536, is 97 % of the
+// GHN and what each optimizer step moves through memory).
+#ifndef NASRL_MAIN_JOB_GHN_FEATURES
+#define NASRL_MAIN_JOB_GHN_FEATURES 128
+#endif
+using Search =
+    nasrl::rl::HyperPpo<Quad, 4, float,
+                        nasrl::ghn::GhnConfig{.decoder_features = NASRL_MAIN_JOB_GHN_FEATURES}>;
 
 // A policy trained by PPO on one architecture, and its row on the confirmation episodes.
 struct Tuned {

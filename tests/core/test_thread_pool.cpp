@@ -30,3 +30,34 @@ TEST_CASE("parallel_for rethrows the lowest failing index on the caller", "[thre
   REQUIRE(calls == 1);
   REQUIRE_THROWS_WITH(ThreadPool(0), Catch::Contains("threads = 0"));
 }
+
+namespace {
+// 1e-30f * 1e-10f is subnormal (below FLT_MIN ~ 1.2e-38); volatile keeps it a run-time product.
+float tiny_product() {
+  volatile float a = 1e-30f;
+  volatile float b = 1e-10f;
+  return a * b;
+}
+}  // namespace
+
+TEST_CASE("a flushing pool runs every task with subnormals as zero, then restores the caller",
+          "[thread_pool]") {
+  bool supported = false;
+  {
+    const nasrl::core::FlushDenormals flush;
+    supported = nasrl::core::FlushDenormals::active();
+  }
+  if (!supported) return;  // the platform has no such mode
+  REQUIRE(tiny_product() > 0.0f);
+  for (int threads : {1, 2, 3}) {
+    ThreadPool pool(threads, nasrl::core::Denormals::flush);
+    std::vector<float> products(16, -1.0f);
+    pool.parallel_for(products.size(), [&](std::size_t i) { products[i] = tiny_product(); });
+    for (float p : products) REQUIRE(p == 0.0f);
+    REQUIRE(tiny_product() > 0.0f);  // the caller's mode is back
+  }
+  ThreadPool keeping(2);
+  std::vector<float> products(4, 0.0f);
+  keeping.parallel_for(products.size(), [&](std::size_t i) { products[i] = tiny_product(); });
+  for (float p : products) REQUIRE(p > 0.0f);
+}

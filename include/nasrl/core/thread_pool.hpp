@@ -12,17 +12,24 @@
 #include <exception>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <utility>
 #include <vector>
 
+#include "nasrl/core/denormals.hpp"
 #include "nasrl/core/error.hpp"
 
 namespace nasrl::core {
 
+// Denormals::flush: every task runs with subnormal numbers flushed to zero (FlushDenormals), on
+// the workers and on the calling thread alike, so results do not depend on which thread ran it.
+enum class Denormals { keep, flush };
+
 class ThreadPool {
  public:
-  explicit ThreadPool(int threads) {
+  explicit ThreadPool(int threads, Denormals denormals = Denormals::keep)
+      : flush_(denormals == Denormals::flush) {
     require(threads >= 1, "ThreadPool: threads = ", threads, ", expected >= 1");
     workers_.reserve(static_cast<std::size_t>(threads - 1));
     for (int t = 1; t < threads; ++t) workers_.emplace_back([this] { work(); });
@@ -44,6 +51,8 @@ class ThreadPool {
   template <class Task>
   void parallel_for(std::size_t count, Task&& task) {
     if (count == 0) return;
+    std::optional<FlushDenormals> flush;
+    if (flush_) flush.emplace();
     if (workers_.empty() || count == 1) {
       for (std::size_t i = 0; i < count; ++i) task(i);
       return;
@@ -85,6 +94,8 @@ class ThreadPool {
   }
 
   void work() {
+    std::optional<FlushDenormals> flush;
+    if (flush_) flush.emplace();
     std::size_t seen = 0;
     for (;;) {
       {
@@ -113,6 +124,7 @@ class ThreadPool {
   int busy_ = 0;
   std::size_t generation_ = 0;
   bool stopping_ = false;
+  const bool flush_;
   std::vector<std::thread> workers_;  // last: started after, joined before the rest
 };
 

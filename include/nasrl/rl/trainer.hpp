@@ -84,7 +84,7 @@ class Trainer {
                  num_architectures, config.initial_log_std),
         adam_(core::AdamConfig{.learning_rate = config.learning_rate,
                                .epsilon = config.adam_epsilon}),
-        pool_(config.env_threads),
+        pool_(config.env_threads, core::Denormals::flush),
         obs_norm_(obs_dim),
         return_norm_(config.num_envs, config.gamma),
         groups_(actor_.groups()),
@@ -597,7 +597,9 @@ class Trainer {
   LogStd<Scalar> log_std_;
   core::Adam adam_;
   core::GradNormClipper clipper_;
-  core::ThreadPool pool_;  // training threads (config.env_threads), idle while envs step
+  // Training threads (config.env_threads), idle while envs step. Subnormals flushed: the Adam
+  // moments of GHN decoder columns that an iteration does not use decay into that range.
+  core::ThreadPool pool_;
   RunningNorm<obs_dim> obs_norm_;
   ReturnNorm return_norm_;
 
