@@ -4,9 +4,11 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cmath>
 #include <nasrl/arch/search_space.hpp>
 #include <nasrl/env/bullet/quadrotor.hpp>
 #include <nasrl/env/pendulum.hpp>
+#include <nasrl/eval/evaluate.hpp>
 #include <nasrl/rl/hyper_ppo.hpp>
 #include <nasrl/rl/ppo.hpp>
 
@@ -57,9 +59,77 @@ BENCHMARK(BM_PpoPendulumTimeToMinus200)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 
+// RLtools' PPO Pendulum example on nasrl, field by field (benchmarks/README lists the mapping):
+// 4 envs x 1024 steps per iteration, 75 iterations (307 200 steps), minibatches of 256 (16 per
+// iteration), 2 epochs, ReLU 64-64 actor, lr 1e-3 constant, Adam epsilon 1e-8 (PyTorch's), gamma
+// 0.9, lambda 0.95, clip 0.2, no entropy bonus, state-independent std starting at 2, normalised
+// observations and advantages, no return normalisation, no value clipping, no gradient clipping
+// (a bound no gradient reaches). nasrl's critic is fixed to a tanh 64-64 MLP (RLtools': ReLU).
+// Timed: the whole training, one thread; reported: env steps/s and the deterministic return over
+// 100 fresh episodes.
+rl::PpoConfig rltools_pendulum_config() {
+  rl::PpoConfig config;
+  config.num_envs = 4;
+  config.rollout_steps = 1024;
+  config.env_threads = 1;
+  config.epochs = 2;
+  config.minibatches = 16;
+  config.learning_rate = 1e-3;
+  config.lr_schedule = core::Schedule::constant;
+  config.adam_epsilon = 1e-8;
+  config.max_grad_norm = 1e30;
+  config.gamma = 0.9;
+  config.gae_lambda = 0.95;
+  config.clip = 0.2;
+  config.value_clip = 0.0;
+  config.entropy_coef = 0.0;
+  config.normalize_advantages = true;
+  config.normalize_observations = true;
+  config.normalize_returns = false;
+  config.initial_log_std = std::log(2.0);
+  config.policy_hidden = {64, 64};
+  config.progress = false;
+  return config;
+}
+
+void BM_PpoPendulumRltoolsConfig(benchmark::State& state) {
+  const rl::PpoConfig config = rltools_pendulum_config();
+  const long steps = 75 * config.samples_per_iteration();
+  double deterministic_return = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    env::VecEnv<env::Pendulum> envs(config.num_envs, static_cast<std::uint64_t>(state.range(0)), 1);
+    rl::Ppo<env::Pendulum> ppo(config, envs, core::Rng{static_cast<std::uint64_t>(state.range(0))});
+    state.ResumeTiming();
+    ppo.train(steps);
+    state.PauseTiming();
+    env::VecEnv<env::Pendulum> eval_envs(100, 1000 + static_cast<std::uint64_t>(state.range(0)), 1);
+    eval::EvalOptions options;
+    options.episodes = 100;
+    options.seed = 2000 + static_cast<std::uint64_t>(state.range(0));
+    deterministic_return =
+        eval::evaluate_policy(ppo.policy(), eval_envs, ppo.obs_norm(), options).mean_return;
+    state.ResumeTiming();
+  }
+  state.counters["env_steps/s"] =
+      benchmark::Counter(static_cast<double>(steps) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+  state.counters["deterministic_return"] = deterministic_return;
+}
+BENCHMARK(BM_PpoPendulumRltoolsConfig)
+    ->ArgName("seed")
+    ->DenseRange(1, 5)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
 // Quadrotor training throughput with the reference layout (128 envs, rollout 64, 2 epochs,
 // 4 minibatches); PPO with a 64-64 policy and HyperPPO with M = 16 over the 2800-architecture
-// space, same everything else. Reported as env steps/s and seconds per 1 M env steps.
+// space, same everything else. Arguments: threads, then the untimed iterations before the 8 timed
+// ones (1: a fresh run; 150: the steady state, where the Adam moments of the GHN decoder columns
+// an iteration leaves unused have decayed for a while). HyperPPO's template argument is the GHN
+// weight decoder's feature width (128: the HyperPPO reference; its last Linear is features x
+// 65 536). Reported as env steps/s and seconds per 1 M env steps.
 rl::PpoConfig quadrotor_config(int threads) {
   rl::PpoConfig config;
   config.num_envs = 128;
@@ -72,12 +142,13 @@ rl::PpoConfig quadrotor_config(int threads) {
 
 template <class Make>
 void run_training(benchmark::State& state, Make&& make) {
-  const long steps_per_run = 8 * quadrotor_config(1).samples_per_iteration();
+  const long iteration = quadrotor_config(1).samples_per_iteration();
+  const long steps_per_run = 8 * iteration;
   long steps = 0;
   for (auto _ : state) {
     state.PauseTiming();
     auto trainer = make();
-    trainer->train(quadrotor_config(1).samples_per_iteration());  // warm-up: buffers, pages
+    trainer->train(state.range(1) * iteration);  // warm-up: buffers, pages, or the steady state
     state.ResumeTiming();
     trainer->train(trainer->env_steps() + steps_per_run);
     steps += steps_per_run;
@@ -90,6 +161,17 @@ void run_training(benchmark::State& state, Make&& make) {
 
 using Quad = env::bullet::Quadrotor;
 
+void quadrotor_args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"threads", "warmup"})
+      ->Args({1, 1})
+      ->Args({2, 1})
+      ->Args({1, 150})
+      ->Args({2, 150})
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime()
+      ->Iterations(1);
+}
+
 void BM_PpoQuadrotor(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   env::VecEnv<Quad> envs(128, 1, threads,
@@ -98,29 +180,22 @@ void BM_PpoQuadrotor(benchmark::State& state) {
     return std::make_unique<rl::Ppo<Quad>>(quadrotor_config(threads), envs, core::Rng{1});
   });
 }
-BENCHMARK(BM_PpoQuadrotor)
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
+BENCHMARK(BM_PpoQuadrotor)->Apply(quadrotor_args);
 
+template <int DecoderFeatures>
 void BM_HyperPpoQuadrotor(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   static const auto space = arch::SearchSpace::mlp();
   env::VecEnv<Quad> envs(128, 1, threads,
                          env::bullet::QuadrotorConfig::only(env::bullet::Scenario::static_goal));
+  using HyperPpo =
+      rl::HyperPpo<Quad, 4, float, ghn::GhnConfig{.decoder_features = DecoderFeatures}>;
   run_training(state, [&] {
-    return std::make_unique<rl::HyperPpo<Quad>>(quadrotor_config(threads), space, envs,
-                                                core::Rng{1});
+    return std::make_unique<HyperPpo>(quadrotor_config(threads), space, envs, core::Rng{1});
   });
 }
-BENCHMARK(BM_HyperPpoQuadrotor)
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
+BENCHMARK_TEMPLATE(BM_HyperPpoQuadrotor, 128)->Apply(quadrotor_args);
+BENCHMARK_TEMPLATE(BM_HyperPpoQuadrotor, 32)->Apply(quadrotor_args);
 }  // namespace
 
 BENCHMARK_MAIN();
