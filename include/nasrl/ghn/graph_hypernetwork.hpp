@@ -25,9 +25,10 @@
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/ghn/arch_graph.hpp"
+#include "nasrl/ghn/bias_decoder.hpp"
 #include "nasrl/ghn/config.hpp"
-#include "nasrl/ghn/decoders.hpp"
 #include "nasrl/ghn/gated_gnn.hpp"
+#include "nasrl/ghn/weight_decoder.hpp"
 #include "nasrl/nn/dynamic_mlp.hpp"
 
 namespace nasrl::ghn {

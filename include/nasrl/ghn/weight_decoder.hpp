@@ -1,11 +1,8 @@
 #pragma once
-// The GHN's decoders, from node embeddings to policy tensors.
-//
-// WeightDecoder: Linear(hid -> D1)-ReLU-Linear(D1 -> D2)-ReLU-Linear(D2 -> T*T), the output read
-// row-major as a T x T tile (T = max_tile). A layer of shape out x in is the top-left block
-// [0:out, 0:in] of the tile, repeated when out or in exceeds T, times sqrt(2 / in).
-// BiasDecoder: Linear(hid -> Db)-ReLU-Linear(Db -> 2*T), read as 2 x T; a bias of size out is
-// tanh(0.2 * row 1 [0:out]), repeated beyond T.
+// The GHN's weight decoder, from weight-node embeddings to policy weight matrices:
+// Linear(hid -> D1)-ReLU-Linear(D1 -> D2)-ReLU-Linear(D2 -> T*T), the output read row-major as a
+// T x T tile (T = max_tile). A layer of shape out x in is the top-left block [0:out, 0:in] of the
+// tile, repeated when out or in exceeds T, times sqrt(2 / in).
 //
 // decode() computes only the outputs of the last Linear that the block needs (out * in * D2
 // multiply-adds for a layer within one tile instead of T*T*D2); decode_full() is the reference
@@ -415,125 +412,6 @@ class WeightDecoder {
     f(self.bias1);
     f(self.weight2);
     f(self.bias2);
-    f(self.out_weight);
-    f(self.out_bias);
-  }
-};
-
-template <class Scalar, GhnConfig Config = GhnConfig{}>
-class BiasDecoder {
- public:
-  static constexpr int hid = Config.hidden;
-  static constexpr int db = Config.bias_hidden;
-  static constexpr Index tile = Config.max_tile;
-  using Nodes = Matrix<Scalar>;
-
-  struct Workspace {
-    Matrix<Scalar> hidden;  // after the ReLU, one column per bias node
-    Matrix<Scalar> values;  // tile x nodes: tanh outputs, first min(out, tile) rows
-    Vector<Scalar> full;    // decode_full only
-  };
-  struct GradWorkspace {
-    Matrix<Scalar> hidden_grad;
-    Nodes input_grad;
-    Vector<Scalar> row;
-  };
-
-  explicit BiasDecoder(core::Rng& rng) {
-    out_weight.resize(db, 2 * tile);
-    out_bias.resize(2 * tile, 1);
-    core::init_fan_in_uniform(weight1.value, rng, hid);
-    core::init_fan_in_uniform(bias1.value, rng, hid);
-    core::init_fan_in_uniform(out_weight.value, rng, db);
-    core::init_fan_in_uniform(out_bias.value, rng, db);
-  }
-
-  void features(const Nodes& nodes, Workspace& ws) const {
-    ws.hidden.resize(db, nodes.cols());
-    ws.hidden.noalias() = weight1.value * nodes;
-    nn::loops::add_bias_relu(ws.hidden, bias1.value.data());
-    ws.values.resize(tile, nodes.cols());
-  }
-
-  template <class Target>
-  void decode(Index node, Workspace& ws, Target& target) const {
-    const Index n = std::min<Index>(target.size(), tile);
-    Scalar* values = ws.values.col(node).data();
-    outputs(ws.hidden.col(node).data(), tile, n, values);
-    nn::loops::tanh_in_place(values, n, Scalar(0.2));
-    scatter(ws.values.col(node), target);
-  }
-
-  template <class Target>
-  void decode_full(Index node, Workspace& ws, Target& target) const {
-    ws.full.resize(2 * tile);
-    outputs(ws.hidden.col(node).data(), 0, 2 * tile, ws.full.data());
-    const Index n = std::min<Index>(target.size(), tile);
-    Scalar* values = ws.values.col(node).data();
-    std::copy_n(ws.full.data() + tile, n, values);
-    nn::loops::tanh_in_place(values, n, Scalar(0.2));
-    scatter(ws.values.col(node), target);
-  }
-
-  // Sizes the gradient workspace for `nodes` bias nodes; call before backward_block.
-  static void begin_backward(Index nodes, GradWorkspace& g) { g.hidden_grad.resize(db, nodes); }
-
-  // Accumulates the last Linear's gradients from dL/dtarget and sets hidden_grad.col(node).
-  template <class Grad>
-  void backward_block(Index node, const Workspace& ws, const Grad& target_grad, GradWorkspace& g) {
-    const Index n = std::min<Index>(target_grad.size(), tile);
-    g.row.setZero(tile);
-    for (Index j = 0; j < target_grad.size(); ++j) g.row(j % tile) += target_grad(j);
-    const Scalar* values = ws.values.col(node).data();
-    Scalar* du = g.row.data();
-    for (Index j = 0; j < n; ++j) {
-      du[j] *= Scalar(0.2) * (Scalar(1) - values[j] * values[j]);
-      out_bias.grad(tile + j, 0) += du[j];
-    }
-    nn::loops::add_outer(out_weight.grad.col(tile).data(), db, n, db, ws.hidden.col(node).data(),
-                         du);
-    nn::loops::times(out_weight.value.col(tile).data(), db, n, db, du,
-                     g.hidden_grad.col(node).data());
-  }
-
-  void backward_features(const Nodes& nodes, const Workspace& ws, GradWorkspace& g) {
-    nn::loops::relu_backward(g.hidden_grad, ws.hidden);
-    weight1.grad.noalias() += g.hidden_grad * nodes.transpose();
-    nn::loops::add_row_sums(g.hidden_grad, bias1.grad.data());
-    g.input_grad.resize(hid, nodes.cols());
-    g.input_grad.noalias() = weight1.value.transpose() * g.hidden_grad;
-  }
-
-  template <class F>
-  void visit_params(F&& f) {
-    visit_all(*this, f);
-  }
-  template <class F>
-  void visit_params(F&& f) const {
-    visit_all(*this, f);
-  }
-
-  core::Param<Scalar> weight1{db, hid};
-  core::Param<Scalar, Dynamic, 1> bias1{db, 1};
-  core::Param<Scalar> out_weight;            // db x 2*tile, transposed
-  core::Param<Scalar, Dynamic, 1> out_bias;  // 2*tile
-
- private:
-  // Outputs [first, first + n) of the last Linear for the hidden activations of one node.
-  void outputs(const Scalar* hidden, Index first, Index n, Scalar* out) const {
-    nn::loops::transposed_times(out_weight.value.col(first).data(), db, n, db, hidden, out);
-    for (Index j = 0; j < n; ++j) out[j] += out_bias.value(first + j, 0);
-  }
-
-  template <class Values, class Target>
-  static void scatter(const Values& values, Target& target) {
-    for (Index j = 0; j < target.size(); ++j) target(j) = values(j % tile);
-  }
-
-  template <class Self, class F>
-  static void visit_all(Self& self, F& f) {
-    f(self.weight1);
-    f(self.bias1);
     f(self.out_weight);
     f(self.out_bias);
   }
