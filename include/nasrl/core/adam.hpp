@@ -36,6 +36,20 @@ inline void validate(const AdamConfig& config) {
           ", expected >= 0");
 }
 
+namespace detail {
+// The pool versions below split every parameter into fixed chunks, so that the split, and with
+// it every result, does not depend on the thread count: emit(param, first, last) per chunk.
+inline constexpr Index param_chunk = Index{1} << 18;
+template <class Emit, class... Models>
+void for_each_param_chunk(Emit&& emit, Models&... models) {
+  (models.visit_params([&](auto& param) {
+    for (Index begin = 0; begin < param.size(); begin += param_chunk)
+      emit(param, begin, std::min<Index>(param.size(), begin + param_chunk));
+  }),
+   ...);
+}
+}  // namespace detail
+
 class Adam {
  public:
   explicit Adam(AdamConfig config = {}) : config_(config) { validate(config_); }
@@ -67,13 +81,12 @@ class Adam {
     const double correction1 = 1.0 - std::pow(config_.beta1, static_cast<double>(steps_));
     const double correction2 = 1.0 - std::pow(config_.beta2, static_cast<double>(steps_));
     tasks_.clear();
-    (models.visit_params([&](auto& param) {
-      using P = std::remove_reference_t<decltype(param)>;
-      for (Index begin = 0; begin < param.size(); begin += parallel_chunk)
-        tasks_.push_back({&param, &Adam::update_erased<P>, begin,
-                          std::min<Index>(param.size(), begin + parallel_chunk)});
-    }),
-     ...);
+    detail::for_each_param_chunk(
+        [&](auto& param, Index first, Index last) {
+          using P = std::remove_reference_t<decltype(param)>;
+          tasks_.push_back({&param, &Adam::update_erased<P>, first, last});
+        },
+        models...);
     pool.parallel_for(tasks_.size(), [&](std::size_t i) {
       const Task& task = tasks_[i];
       (this->*task.update)(task.param, task.first, task.last, correction1, correction2);
@@ -167,7 +180,6 @@ class Adam {
     Index first;
     Index last;
   };
-  static constexpr Index parallel_chunk = 1 << 18;
 
   AdamConfig config_;
   std::int64_t steps_ = 0;
@@ -183,14 +195,12 @@ class GradNormClipper {
   template <class... Models>
   double norm(ThreadPool& pool, Models&... models) {
     tasks_.clear();
-    (models.visit_params([&](auto& param) {
-      using S = typename std::remove_reference_t<decltype(param)>::scalar_type;
-      for (Index begin = 0; begin < param.grad.size(); begin += chunk)
-        tasks_.push_back({param.grad.data(), begin,
-                          std::min<Index>(param.grad.size(), begin + chunk), &squared_norm_of<S>,
-                          &scale_of<S>});
-    }),
-     ...);
+    detail::for_each_param_chunk(
+        [&](auto& param, Index first, Index last) {
+          using S = typename std::remove_reference_t<decltype(param)>::scalar_type;
+          tasks_.push_back({param.grad.data(), first, last, &squared_norm_of<S>, &scale_of<S>});
+        },
+        models...);
     partial_.resize(tasks_.size());
     pool.parallel_for(tasks_.size(), [&](std::size_t i) {
       const Task& task = tasks_[i];
@@ -238,7 +248,6 @@ class GradNormClipper {
     double (*squared_norm)(void*, Index, Index);
     void (*scale)(void*, Index, Index, double);
   };
-  static constexpr Index chunk = 1 << 18;
   std::vector<Task> tasks_;
   std::vector<double> partial_;
 };
