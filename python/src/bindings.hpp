@@ -1,0 +1,53 @@
+#pragma once
+// What the binding translation units share: the policy handed to Python (an MLP with the
+// observation statistics it was trained on), NumPy conversions, and one bind_* per part of the
+// module. Each environment family lives in its own translation unit (env_family.hpp) so that
+// they compile in parallel.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <mutex>
+#include <string>
+
+#include <nasrl/core/types.hpp>
+#include <nasrl/nn/activation.hpp>
+#include <nasrl/nn/dynamic_mlp.hpp>
+#include <nasrl/rl/running_norm.hpp>
+
+namespace nasrl::python {
+
+namespace py = pybind11;
+
+using Mlp = nn::DynamicMlp<float, nn::Relu>;
+using ObsNorm = rl::RunningNorm<>;
+// Float64, C order: what the array arguments are converted to (float32 and other dtypes with one
+// copy, a float64 C-contiguous array without any).
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// A ReLU MLP and the observation statistics its inputs are normalised with. forward() caches
+// activations, so calls on one policy are serialised (the GIL is released while it runs).
+struct Policy {
+  Policy(Mlp network, ObsNorm norm) : mlp(std::move(network)), obs_norm(std::move(norm)) {}
+  Policy(const Policy& other) : mlp(other.mlp), obs_norm(other.obs_norm) {}
+
+  Mlp mlp;
+  ObsNorm obs_norm;
+  std::mutex forward_mutex;
+};
+
+// A (rows, cols) float64 array holding a copy of a column-major cols x rows matrix: an
+// obs_dim x N batch becomes the (N, obs_dim) array Python expects without a transpose.
+py::array_t<double> rows_of_columns(const double* data, Index rows, Index cols);
+// Reads `array` as a batch of `width`-vectors: shape (width,) gives one column, (n, width) n
+// columns. Throws nasrl::Error naming `who` and the shape otherwise.
+Eigen::Map<const Matrix<double>> columns_of(const DoubleArray& array, Index width, const char* who);
+
+void bind_core(py::module_& m);  // errors, PpoConfig, SearchSpace, Architecture, ObsNorm, Policy
+void bind_eval(py::module_& m);  // result tables, selection, survival curve, Pareto front
+void bind_deploy(py::module_& m);
+void bind_pendulum(py::module_& m);
+void bind_quadrotor(py::module_& m);
+void bind_walker(py::module_& m);
+
+}  // namespace nasrl::python
