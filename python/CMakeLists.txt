@@ -43,7 +43,7 @@ foreach(file IN LISTS nasrl_python_files)
 endforeach()
 
 set(NASRL_PYTHON_INSTALL_DIR
-    ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages
+    lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages
     CACHE STRING "Where `cmake --install` puts the nasrl package, relative to the prefix")
 install(TARGETS nasrl_python LIBRARY DESTINATION ${NASRL_PYTHON_INSTALL_DIR}/nasrl)
 install(FILES ${nasrl_python_files} DESTINATION ${NASRL_PYTHON_INSTALL_DIR}/nasrl)

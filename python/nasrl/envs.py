@@ -122,10 +122,11 @@ class VecEnv(_Closable):
 
     step(actions) takes a (num_envs, act_dim) array (float64 read in place, other dtypes with one
     copy) and returns copies: obs (num_envs, obs_dim), rewards, terminated, truncated (num_envs,)
-    and infos, a dict of (num_envs,) arrays, one per info field of the single env, plus:
-      final_obs / _final_obs: the last observation of an episode that ended in this step (rows
-        where the mask is True): the returned obs of such an env is already the new episode's
-        first (Gymnasium's AutoresetMode.SAME_STEP);
+    and infos, a dict of (num_envs,) arrays, one per info field of the single env, plus in a step
+    where an episode ended (as Gymnasium's vector envs, the keys are absent otherwise):
+      final_obs / _final_obs: the last observation of each episode that ended (rows where the
+        mask is True): the returned obs of such an env is already the new episode's first
+        (Gymnasium's AutoresetMode.SAME_STEP);
       final_info / _final_info: the info fields of that last step (the same values as infos);
       episode / _episode: {'r': return, 'l': length} of the episodes that ended.
     Env i draws its episode seeds from the stream of (seed, i), so a run is the same for any

@@ -215,34 +215,17 @@ class VecEnvBinding {
       py::gil_scoped_release release;
       envs_->step(batch);
     }
-    py::array_t<bool> terminated(n), truncated(n), ended(n);
+    py::array_t<bool> terminated(n), truncated(n);
+    bool any_ended = false;
     for (Index i = 0; i < n; ++i) {
       const auto u = static_cast<std::size_t>(i);
       terminated.mutable_data()[i] = envs_->terminated()[u] != 0;
       truncated.mutable_data()[i] = envs_->truncated()[u] != 0;
-      ended.mutable_data()[i] = terminated.data()[i] || truncated.data()[i];
+      any_ended = any_ended || terminated.data()[i] || truncated.data()[i];
     }
     py::dict infos = detail::info_arrays<E>(envs_->infos());
-    infos["final_obs"] = observations(envs_->final_observations());
-    infos["_final_obs"] = ended;
-    infos["final_info"] = infos.attr("copy")();
-    infos["_final_info"] = ended;
-    py::array_t<double> episode_return(n), episode_length(n);
-    py::array_t<bool> finished(n);
-    std::fill_n(finished.mutable_data(), n, false);
-    std::fill_n(episode_return.mutable_data(), n, 0.0);
-    std::fill_n(episode_length.mutable_data(), n, 0.0);
-    for (const auto& record : envs_->finished_episodes()) {
-      finished.mutable_data()[record.env_index] = true;
-      episode_return.mutable_data()[record.env_index] = record.episode_return;
-      episode_length.mutable_data()[record.env_index] = record.length;
-    }
-    envs_->clear_finished_episodes();
-    py::dict episode;
-    episode["r"] = episode_return;
-    episode["l"] = episode_length;
-    infos["episode"] = episode;
-    infos["_episode"] = finished;
+    // As Gymnasium's vector envs: the keys of ended episodes only in a step where one ended.
+    if (any_ended) add_ended_episodes(infos, terminated, truncated);
     return py::make_tuple(observations(envs_->observations()),
                           DoubleArray(n, envs_->rewards().data()), terminated, truncated, infos);
   }
@@ -253,6 +236,31 @@ class VecEnvBinding {
  private:
   static py::array_t<double> observations(const Matrix<double>& columns) {
     return rows_of_columns(columns.data(), columns.cols(), columns.rows());
+  }
+
+  void add_ended_episodes(py::dict& infos, const py::array_t<bool>& terminated,
+                          const py::array_t<bool>& truncated) {
+    const Index n = envs_->size();
+    py::array_t<bool> ended(n);
+    for (Index i = 0; i < n; ++i)
+      ended.mutable_data()[i] = terminated.data()[i] || truncated.data()[i];
+    infos["final_info"] = infos.attr("copy")();
+    infos["_final_info"] = ended;
+    infos["final_obs"] = observations(envs_->final_observations());
+    infos["_final_obs"] = ended;
+    py::array_t<double> episode_return(n), episode_length(n);
+    std::fill_n(episode_return.mutable_data(), n, 0.0);
+    std::fill_n(episode_length.mutable_data(), n, 0.0);
+    for (const auto& record : envs_->finished_episodes()) {
+      episode_return.mutable_data()[record.env_index] = record.episode_return;
+      episode_length.mutable_data()[record.env_index] = record.length;
+    }
+    envs_->clear_finished_episodes();
+    py::dict episode;
+    episode["r"] = episode_return;
+    episode["l"] = episode_length;
+    infos["episode"] = episode;
+    infos["_episode"] = ended;
   }
 
   std::uint64_t seed_;

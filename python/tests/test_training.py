@@ -108,3 +108,26 @@ def test_estimated_policies_run_on_numpy_observations():
 def test_a_search_space_deeper_than_the_critic_encodes_is_refused():
     with pytest.raises(nasrl.Error, match="raise HyperPpo's MaxDepth"):
         nasrl.HyperPpo(nasrl.SearchSpace.mlp([4], max_depth=5), small_config())
+
+
+def test_ppo_learns_pendulum_as_the_cpp_learning_test_with_its_seed(reference, tmp_path):
+    # tests/rl_learning/test_ppo_pendulum.cpp's config and seeds (trainer 7, envs 1): the same
+    # weights as the C++ run, and the same bar on 10 fresh deterministic episodes.
+    config = nasrl.PpoConfig(num_envs=16, rollout_steps=128, env_threads=1, epochs=10,
+                             minibatches=4, learning_rate=1e-3, lr_schedule="linear", gamma=0.95,
+                             gae_lambda=0.95, value_clip=0.0, policy_hidden=[64, 64],
+                             progress=False)
+    config.save(tmp_path / "config.json")
+    reference("ppo", tmp_path / "config.json", 300_000, 1, 7, tmp_path / "cpp.ckpt")
+    run = nasrl.Ppo(config, env="pendulum", seed=7, env_seed=1).train(300_000)
+    run.save(tmp_path / "python.ckpt")
+    assert (tmp_path / "python.ckpt").read_bytes() == (tmp_path / "cpp.ckpt").read_bytes()
+    policy, env, total = run.policy, nasrl.envs.Pendulum(), 0.0
+    for episode in range(10):
+        obs, _ = env.reset(seed=1000 + episode)
+        while True:
+            obs, reward, terminated, truncated, _ = env.step(policy(obs))
+            total += reward
+            if terminated or truncated:
+                break
+    assert total / 10 > -400

@@ -14,7 +14,7 @@ def test_step_returns_batched_copies_with_gymnasium_dtypes():
     obs, rewards, terminated, truncated, infos = envs.step(np.zeros((8, 1)))
     assert rewards.shape == (8,) and rewards.dtype == np.float64
     assert terminated.dtype == np.bool_ and truncated.shape == (8,)
-    assert infos["final_obs"].shape == (8, 3) and infos["_final_obs"].dtype == np.bool_
+    assert "final_obs" not in infos and "_episode" not in infos  # no episode ended
     envs.step(np.zeros((8, 1)))
     assert np.array_equal(before, envs.reset(seed=1)[0])  # copies: a later step changed nothing
     assert not np.shares_memory(obs, envs.step(np.zeros((8, 1)))[0])
@@ -28,11 +28,12 @@ def test_ended_episodes_reset_in_the_same_step():
     for _ in range(4):
         obs, rewards, terminated, truncated, infos = envs.step(np.full((4, 1), 0.3))
         total += rewards
-        assert not truncated.any() and not infos["_final_obs"].any() and not infos["_episode"].any()
+        assert not truncated.any() and "final_obs" not in infos and "episode" not in infos
     last_obs = obs
     obs, rewards, terminated, truncated, infos = envs.step(np.full((4, 1), 0.3))
     total += rewards
     assert truncated.all() and not terminated.any() and infos["_final_obs"].all()
+    assert infos["final_obs"].shape == (4, 3) and infos["_final_obs"].dtype == np.bool_
     assert infos["_episode"].all()
     assert np.array_equal(infos["episode"]["r"], total) and np.all(infos["episode"]["l"] == 5)
     # The final observation follows the last one; the returned one starts a new episode.
