@@ -11,8 +11,7 @@
 #include <nasrl/env/pendulum.hpp>
 #include <nasrl/nn/darts/policy.hpp>
 #include <nasrl/nn/dynamic_mlp.hpp>
-#include <nasrl/rl/actor.hpp>
-#include <nasrl/rl/trainer.hpp>
+#include <nasrl/rl/ppo.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -76,9 +75,7 @@ template <env::Env E, class Policy>
 void run(benchmark::State& state, Policy policy, int iterations) {
   const rl::PpoConfig config = config_for<E>();
   env::VecEnv<E> envs(config.num_envs, 1, config.env_threads);
-  using Actor = rl::FixedActor<float, Policy>;
-  rl::Trainer<E, Actor> trainer(config, Actor(std::move(policy), "benchmarked"), envs,
-                                core::Rng{2});
+  rl::Ppo<E, float, Policy> trainer(config, std::move(policy), envs, core::Rng{2}, "benchmarked");
   const long per_iteration = config.samples_per_iteration();
   trainer.train(per_iteration);
   long steps = 0;

@@ -23,8 +23,7 @@
 #include "nasrl/nn/darts/arch_log.hpp"
 #include "nasrl/nn/darts/policy.hpp"
 #include "nasrl/nn/gradient_check.hpp"
-#include "nasrl/rl/actor.hpp"
-#include "nasrl/rl/trainer.hpp"
+#include "nasrl/rl/ppo.hpp"
 
 namespace fs = std::filesystem;
 using namespace nasrl;
@@ -142,9 +141,8 @@ int main(int argc, char** argv) {
         darts::make_supernet_policy<float, nodes, MyOpSet>(net, env::Pendulum::act_dim, rng);
     config.csv_log = (out / "train.csv").string();
     env::VecEnv<env::Pendulum> envs(config.num_envs, config.seed, config.env_threads);
-    using Actor = rl::FixedActor<float, MyPolicy>;
-    rl::Trainer<env::Pendulum, Actor> trainer(config, Actor(std::move(supernet), "supernet"), envs,
-                                              rng.split(1));
+    rl::Ppo<env::Pendulum, float, MyPolicy> trainer(config, std::move(supernet), envs, rng.split(1),
+                                                    "supernet");
     darts::ArchWeightLog alpha_log(out / "alpha_weights.csv");
     trainer.train(steps, [&](const rl::IterationStats& stats) {
       alpha_log.write(stats.iteration, stats.env_steps, trainer.actor().policy(0));

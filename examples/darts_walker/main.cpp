@@ -35,9 +35,8 @@
 #include "nasrl/nn/darts/policy.hpp"
 #include "nasrl/nn/darts/random_search.hpp"
 #include "nasrl/nn/dynamic_mlp.hpp"
-#include "nasrl/rl/actor.hpp"
 #include "nasrl/rl/config_json.hpp"
-#include "nasrl/rl/trainer.hpp"
+#include "nasrl/rl/ppo.hpp"
 
 namespace fs = std::filesystem;
 using namespace nasrl;
@@ -130,9 +129,8 @@ Outcome train(Policy& policy, const std::string& name, rl::PpoConfig config, lon
   config.csv_log = csv.string();
   config.checkpoint.clear();
   env::VecEnv<Walker> envs(config.num_envs, config.seed, config.env_threads);
-  using Actor = rl::FixedActor<float, Policy>;
-  rl::Trainer<Walker, Actor> trainer(config, Actor(std::move(policy), name), envs,
-                                     core::Rng(trainer_seed));
+  rl::Ppo<Walker, float, Policy> trainer(config, std::move(policy), envs, core::Rng(trainer_seed),
+                                         name);
   const auto start = std::chrono::steady_clock::now();
   trainer.train(steps, [&](const rl::IterationStats& stats) { on_iteration(trainer, stats); });
   Outcome outcome;

@@ -39,9 +39,8 @@
 #include "nasrl/nn/sparse/regularisation.hpp"
 #include "nasrl/nn/sparse/stacked_mlp.hpp"
 #include "nasrl/nn/sparse/tree_mlp.hpp"
-#include "nasrl/rl/actor.hpp"
 #include "nasrl/rl/config_json.hpp"
-#include "nasrl/rl/trainer.hpp"
+#include "nasrl/rl/ppo.hpp"
 
 namespace fs = std::filesystem;
 using namespace nasrl;
@@ -134,9 +133,8 @@ void train_and_evaluate(const std::string& arch, Policy policy, rl::PpoConfig co
   rl::save_config(config, dir / "config.json");
   const Size size = size_of(policy);
   env::VecEnv<Walker> envs(config.num_envs, config.seed, config.env_threads);
-  using Actor = rl::FixedActor<float, Policy>;
-  rl::Trainer<Walker, Actor> trainer(config, Actor(std::move(policy), arch), envs,
-                                     core::Rng{config.seed}.split(1));
+  rl::Ppo<Walker, float, Policy> trainer(config, std::move(policy), envs,
+                                         core::Rng{config.seed}.split(1), arch);
   eval::SparsityRecorder sparsity(
       layer_names(applied_hidden_weights(trainer.actor().policy(0)).size()));
   sparsity.record(0, applied_hidden_weights(trainer.actor().policy(0)));

@@ -3,6 +3,7 @@
 #include <set>
 
 #include "../support/mpi_world.hpp"
+#include "../support/test_config.hpp"
 #include "nasrl/arch/search_space.hpp"
 #include "nasrl/env/pendulum.hpp"
 #include "nasrl/eval/distributed.hpp"
@@ -14,15 +15,10 @@ using namespace nasrl;
 namespace {
 
 rl::PpoConfig small_config() {
-  rl::PpoConfig config;
-  config.num_envs = 8;
-  config.rollout_steps = 16;
-  config.env_threads = 1;
-  config.minibatches = 2;
+  rl::PpoConfig config = test_config(8, 16, 2);
   config.epochs = 2;
   config.meta_batch = 4;
   config.std_mode = rl::StdMode::vsd;
-  config.progress = false;
   return config;
 }
 

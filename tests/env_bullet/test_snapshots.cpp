@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "../support/corrupt_records.hpp"
+#include "../support/test_config.hpp"
 
 using namespace nasrl;
 using env::bullet::Quadrotor;
@@ -347,13 +348,8 @@ TEST_CASE("a refused VecEnv load leaves every environment as it was, replays inc
 TEST_CASE("an interrupted and resumed PPO run on the quadrotor equals the uninterrupted one",
           "[quadrotor][snapshot][resume]") {
   const auto path = temp_file("ppo_quad.ckpt");
-  rl::PpoConfig config;
-  config.num_envs = 4;
-  config.rollout_steps = 16;
-  config.env_threads = 1;
-  config.minibatches = 2;
+  rl::PpoConfig config = test_config(4, 16, 2);
   config.policy_hidden = {8};
-  config.progress = false;
   QuadrotorConfig quad;
   quad.episode_seconds = 0.5;  // resets inside the run, and mid-episode envs at the checkpoint
   const long total = 6 * 64;

@@ -7,21 +7,17 @@
 #include <nasrl/nn/dynamic_mlp.hpp>
 #include <nasrl/nn/sparse/l1_penalized.hpp>
 #include <nasrl/nn/sparse/tree_mlp.hpp>
-#include <nasrl/rl/actor.hpp>
-#include <nasrl/rl/trainer.hpp>
+#include <nasrl/rl/ppo.hpp>
+
+#include "../support/test_config.hpp"
 
 using namespace nasrl;
 
 namespace {
 rl::PpoConfig small_config() {
-  rl::PpoConfig config;
-  config.num_envs = 4;
-  config.rollout_steps = 64;
-  config.env_threads = 1;
+  rl::PpoConfig config = test_config(4, 64);
   config.epochs = 4;
-  config.minibatches = 4;
   config.learning_rate = 3e-3;
-  config.progress = false;
   return config;
 }
 constexpr long iterations = 4;
@@ -39,8 +35,7 @@ TEST_CASE("masked tree weights stay exactly zero through PPO training", "[nn_spa
     initial.push_back(tree.hidden(l).weight.value);
 
   env::VecEnv<env::Pendulum> envs(config.num_envs, 6, 1);
-  rl::Trainer<env::Pendulum, rl::FixedActor<float, Tree>> trainer(
-      config, rl::FixedActor<float, Tree>(std::move(tree), "tree"), envs, core::Rng{7});
+  rl::Ppo<env::Pendulum, float, Tree> trainer(config, std::move(tree), envs, core::Rng{7}, "tree");
   trainer.train(iterations * config.samples_per_iteration());
   REQUIRE(trainer.iteration() == iterations);
 
@@ -66,9 +61,8 @@ TEST_CASE("L1Penalized inside the PPO trainer shrinks the penalised weights", "[
     core::Rng init{8};
     mlp.init_orthogonal(init, std::sqrt(2.0), 0.01);
     env::VecEnv<env::Pendulum> envs(config.num_envs, 9, 1);
-    rl::Trainer<env::Pendulum, rl::FixedActor<float, Policy>> trainer(
-        config, rl::FixedActor<float, Policy>(Policy(mlp, lambda, {{0, 1}}), "l1"), envs,
-        core::Rng{10});
+    rl::Ppo<env::Pendulum, float, Policy> trainer(config, Policy(mlp, lambda, {{0, 1}}), envs,
+                                                  core::Rng{10}, "l1");
     trainer.train(iterations * config.samples_per_iteration());
     const auto& model = trainer.actor().policy(0).model();
     return model.weight(0).value.cwiseAbs().sum() + model.weight(1).value.cwiseAbs().sum();

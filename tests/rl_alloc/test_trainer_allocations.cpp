@@ -11,15 +11,13 @@
 #include <nasrl/env/pendulum.hpp>
 #include <nasrl/rl/ppo.hpp>
 
+#include "../support/test_config.hpp"
+
 using namespace nasrl;
 
 TEST_CASE("a warm PPO trainer allocates nothing per iteration, across episode ends",
           "[trainer][alloc]") {
-  rl::PpoConfig config;
-  config.num_envs = 16;
-  config.rollout_steps = 32;
-  config.env_threads = 1;
-  config.progress = false;
+  rl::PpoConfig config = test_config(16, 32);
   env::VecEnv<env::Pendulum> envs(config.num_envs, 1, 1);
   rl::Ppo<env::Pendulum> ppo(config, envs, core::Rng{3});
   const long per_iteration = config.samples_per_iteration();

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "../support/pendulum_return.hpp"
+#include "../support/test_config.hpp"
 
 using namespace nasrl;
 using nasrl::nn::darts::SupernetConfig;
@@ -35,16 +36,11 @@ std::vector<float> flatten(auto visit) {
 
 TEST_CASE("one PPO update moves α by alpha_lr and θ by lr (Adam's first step is lr * sign(g))",
           "[rl_darts]") {
-  rl::PpoConfig config;
-  config.num_envs = 4;
-  config.rollout_steps = 32;
-  config.env_threads = 1;
+  rl::PpoConfig config = test_config(4, 32, 1);  // exactly one Adam step
   config.epochs = 1;
-  config.minibatches = 1;  // exactly one Adam step
   config.learning_rate = 1e-3;
   config.lr_schedule = core::Schedule::constant;
   config.adam_epsilon = 1e-12;  // so that |step| = lr for every entry with a gradient
-  config.progress = false;
   const SupernetConfig net{.input_size = 3, .num_cells = 1, .cell = {.width = 4}};
   const double alpha_scale = GENERATE(0.0, 1.0, 3.0);
   INFO("α learning-rate scale " << alpha_scale);
@@ -71,14 +67,9 @@ TEST_CASE("one PPO update moves α by alpha_lr and θ by lr (Adam's first step i
 }
 
 TEST_CASE("PPO training moves α's softmax weights away from uniform", "[rl_darts]") {
-  rl::PpoConfig config;
-  config.num_envs = 8;
-  config.rollout_steps = 64;
-  config.env_threads = 1;
+  rl::PpoConfig config = test_config(8, 64);
   config.epochs = 4;
-  config.minibatches = 4;
   config.learning_rate = 3e-3;
-  config.progress = false;
   env::VecEnv<env::Pendulum> envs(config.num_envs, 1, 1);
   Trainer trainer(config,
                   make_actor({.input_size = 3, .num_cells = 1, .cell = {.width = 4}}, 1.0, 4), envs,
@@ -103,16 +94,11 @@ TEST_CASE("PPO training moves α's softmax weights away from uniform", "[rl_dart
 TEST_CASE(
     "a supernet policy trained by PPO improves on Pendulum from ~-1200 to > -400 in 200k steps",
     "[rl_darts][slow]") {
-  rl::PpoConfig config;
-  config.num_envs = 16;
-  config.rollout_steps = 128;
-  config.env_threads = 1;
+  rl::PpoConfig config = test_config(16, 128);
   config.epochs = 10;
-  config.minibatches = 4;
   config.learning_rate = 1e-3;
   config.gamma = 0.95;
   config.value_clip = 0.0;
-  config.progress = false;
   env::VecEnv<env::Pendulum> envs(config.num_envs, 1, 1);
   Trainer trainer(config,
                   make_actor({.input_size = 3, .num_cells = 1, .cell = {.width = 16}}, 1.0, 6),

@@ -5,17 +5,14 @@
 #include <nasrl/rl/hyper_ppo.hpp>
 #include <set>
 
+#include "../support/test_config.hpp"
+
 using namespace nasrl;
 
 namespace {
 rl::PpoConfig small_config() {
-  rl::PpoConfig config;
-  config.num_envs = 8;
-  config.rollout_steps = 16;
-  config.env_threads = 1;
-  config.minibatches = 2;
+  rl::PpoConfig config = test_config(8, 16, 2);
   config.meta_batch = 4;
-  config.progress = false;
   return config;
 }
 
@@ -137,17 +134,12 @@ TEST_CASE("HyperPPO learns Pendulum across architectures", "[hyperppo][slow]") {
   // A decoder tile as wide as the space's widest layer: nothing is tiled, and the GHN has ~0.55 M
   // parameters instead of the default's 8.5 M (whose dense Adam step dominated this test).
   constexpr ghn::GhnConfig ghn_config{.max_tile = 64};
-  rl::PpoConfig config;
-  config.num_envs = 32;
-  config.rollout_steps = 64;
-  config.env_threads = 1;
+  rl::PpoConfig config = test_config(32, 64);
   config.epochs = 8;
-  config.minibatches = 4;
   config.meta_batch = 8;
   config.learning_rate = 1e-3;
   config.gamma = 0.95;
   config.value_clip = 0.0;
-  config.progress = false;
   env::VecEnv<env::Pendulum> envs(config.num_envs, 11, 1);
   rl::HyperPpo<env::Pendulum, 2, float, ghn_config> trainer(config, space, envs, core::Rng{5});
 

@@ -12,6 +12,8 @@
 #include <cmath>
 #include <vector>
 
+#include "../support/test_config.hpp"
+
 using namespace nasrl;
 
 namespace {
@@ -20,14 +22,9 @@ constexpr int updates_per_iteration = 2 * 4;  // epochs x minibatches below
 constexpr long steps_per_iteration = 4 * 32;
 
 rl::PpoConfig adaptive_config(double target_kl) {
-  rl::PpoConfig config;
-  config.num_envs = 4;
-  config.rollout_steps = 32;
-  config.env_threads = 1;
+  rl::PpoConfig config = test_config(4, 32);
   config.epochs = 2;
-  config.minibatches = 4;
   config.policy_hidden = {16};
-  config.progress = false;
   config.kl_adaptive = true;
   config.target_kl = target_kl;
   config.learning_rate = 1e-4;  // the adaptation starts here

@@ -3,24 +3,20 @@
 #include <nasrl/rl/ppo.hpp>
 
 #include "../support/pendulum_return.hpp"
+#include "../support/test_config.hpp"
 
 using namespace nasrl;
 
 namespace {
 rl::PpoConfig pendulum_config() {
-  rl::PpoConfig config;
-  config.num_envs = 16;
-  config.rollout_steps = 128;
-  config.env_threads = 1;
+  rl::PpoConfig config = test_config(16, 128);
   config.epochs = 10;
-  config.minibatches = 4;
   config.learning_rate = 1e-3;
   config.lr_schedule = core::Schedule::linear;
   config.gamma = 0.95;
   config.gae_lambda = 0.95;
   config.value_clip = 0.0;
   config.policy_hidden = {64, 64};
-  config.progress = false;
   return config;
 }
 }  // namespace

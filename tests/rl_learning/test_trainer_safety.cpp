@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "../support/corrupt_records.hpp"
+#include "../support/test_config.hpp"
 
 using namespace nasrl;
 
@@ -38,13 +39,8 @@ class PoisonedPendulum {
 };
 
 rl::PpoConfig small_config() {
-  rl::PpoConfig config;
-  config.num_envs = 4;
-  config.rollout_steps = 32;
-  config.env_threads = 1;
-  config.minibatches = 2;
+  rl::PpoConfig config = test_config(4, 32, 2);
   config.policy_hidden = {16};
-  config.progress = false;
   return config;
 }
 

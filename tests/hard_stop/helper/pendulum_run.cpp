@@ -9,6 +9,8 @@
 #include <nasrl/rl/ppo.hpp>
 #include <string>
 
+#include "../../support/test_config.hpp"
+
 using namespace nasrl;
 
 int main(int argc, char** argv) {
@@ -19,13 +21,8 @@ int main(int argc, char** argv) {
   const std::filesystem::path checkpoint = argv[1];
   const long iterations = std::atol(argv[2]);
   try {
-    rl::PpoConfig config;
-    config.num_envs = 4;
-    config.rollout_steps = 32;
-    config.env_threads = 1;
-    config.minibatches = 2;
+    rl::PpoConfig config = test_config(4, 32, 2);
     config.policy_hidden = {256, 256};  // a ~0.9 MB checkpoint: kills land inside its writes
-    config.progress = false;
     config.checkpoint = checkpoint.string();
     config.checkpoint_every = 1;
     env::VecEnv<env::Pendulum> envs(config.num_envs, 3, 1);
