@@ -37,6 +37,7 @@
 #include "nasrl/ghn/bias_decoder.hpp"
 #include "nasrl/ghn/config.hpp"
 #include "nasrl/ghn/gated_gnn.hpp"
+#include "nasrl/ghn/layer_blocks.hpp"
 #include "nasrl/ghn/graph_hypernetwork.hpp"
 #include "nasrl/ghn/weight_decoder.hpp"
 #include "nasrl/nn/activation.hpp"

@@ -2,6 +2,12 @@
 // GhnConfig: the sizes of a graph hypernetwork, a structural aggregate used as a non-type template
 // parameter because every one of them shapes storage. Defaults follow the HyperPPO reference.
 
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
 namespace nasrl::ghn {
 
 struct GhnConfig {
@@ -14,5 +20,20 @@ struct GhnConfig {
 
   friend constexpr bool operator==(const GhnConfig&, const GhnConfig&) = default;
 };
+
+// What a checkpoint records beside a GHN's parameters, checked on load: the dimensions and sizes
+// they belong to.
+inline std::vector<std::pair<std::string, std::int64_t>> checkpoint_header(
+    const GhnConfig& config, std::int64_t obs_dim, std::int64_t act_dim, std::size_t scalar_bytes) {
+  return {{"obs_dim", obs_dim},
+          {"act_dim", act_dim},
+          {"hidden", config.hidden},
+          {"rounds", config.rounds},
+          {"decoder_hidden", config.decoder_hidden},
+          {"decoder_features", config.decoder_features},
+          {"max_tile", config.max_tile},
+          {"bias_hidden", config.bias_hidden},
+          {"scalar_bytes", static_cast<std::int64_t>(scalar_bytes)}};
+}
 
 }  // namespace nasrl::ghn

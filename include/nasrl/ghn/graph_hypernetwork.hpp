@@ -11,9 +11,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <map>
 #include <span>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,18 +26,11 @@
 #include "nasrl/ghn/bias_decoder.hpp"
 #include "nasrl/ghn/config.hpp"
 #include "nasrl/ghn/gated_gnn.hpp"
+#include "nasrl/ghn/layer_blocks.hpp"
 #include "nasrl/ghn/weight_decoder.hpp"
 #include "nasrl/nn/dynamic_mlp.hpp"
 
 namespace nasrl::ghn {
-
-// Runs task(i) for i < n on the calling thread: estimate_batch's default.
-struct SerialFor {
-  template <class Task>
-  void operator()(std::size_t n, Task&& task) const {
-    for (std::size_t i = 0; i < n; ++i) task(i);
-  }
-};
 
 template <class Scalar = float, GhnConfig Config = GhnConfig{}>
 class GraphHyperNetwork {
@@ -180,7 +171,8 @@ class GraphHyperNetwork {
     batch_first_.resize(caches.size());
     for (std::size_t m = 0; m < caches.size(); ++m) {
       core::require(caches[m].valid_, "GraphHyperNetwork::backward: the cache holds no estimate");
-      require_policy_shape(caches[m].graph_, policies[m], "GraphHyperNetwork::backward");
+      detail::require_policy_shape(caches[m].graph_, policies[m], obs_dim_,
+                                   "GraphHyperNetwork::backward");
       batch_first_[m] = layers;
       layers += static_cast<Index>(caches[m].graph_.num_layers());
     }
@@ -226,7 +218,7 @@ class GraphHyperNetwork {
   // Backward of estimate_full_decode (full-width decoder gradient), the benchmark baseline.
   void backward_full_decode(const EstimateCache& cache, const Policy& policy) {
     core::require(cache.valid_, "GraphHyperNetwork::backward: the cache holds no estimate");
-    require_policy_shape(cache.graph_, policy, "GraphHyperNetwork::backward");
+    detail::require_policy_shape(cache.graph_, policy, obs_dim_, "GraphHyperNetwork::backward");
     auto& s = scratch_for(cache);
     const auto layers = static_cast<Index>(cache.graph_.num_layers());
     Weights::begin_backward(layers, s.weights);
@@ -268,11 +260,15 @@ class GraphHyperNetwork {
     core::require(policies.size() == space.size(),
                   "GraphHyperNetwork::estimate_all: ", policies.size(), " policies for a space of ",
                   space.size(), " architectures, expected one each");
-    const BlockGroups groups = group_layers(space, policies);
+    const detail::BlockGroups groups = detail::group_layers(
+        space, obs_dim_, act_dim_, Config.max_tile, [&](std::size_t i, const ArchGraph& graph) {
+          detail::require_policy_shape(graph, policies[i], obs_dim_,
+                                       "GraphHyperNetwork::estimate_all");
+        });
     Matrix<Scalar> features(Config.decoder_features, static_cast<Index>(groups.refs.size()));
     const auto threads = static_cast<std::size_t>(pool.size());
     std::vector<EstimateCache> caches(threads);
-    parallel_for(pool, space.size(), [&](std::size_t i, std::size_t thread) {
+    detail::parallel_tasks(pool, space.size(), [&](std::size_t i, std::size_t thread) {
       EstimateCache& cache = caches[thread];
       forward_features(space[i], cache, policies[i]);
       const auto layers = static_cast<Index>(cache.graph_.num_layers());
@@ -284,9 +280,9 @@ class GraphHyperNetwork {
       }
     });
     std::vector<Matrix<Scalar>> buffers(threads);
-    parallel_for(pool, groups.tasks.size(), [&](std::size_t t, std::size_t thread) {
+    detail::parallel_tasks(pool, groups.tasks.size(), [&](std::size_t t, std::size_t thread) {
       const auto [g, c] = groups.tasks[t];
-      const BlockGroup& group = groups.groups[g];
+      const detail::BlockGroup& group = groups.groups[g];
       auto& buffer = buffers[thread];
       if (buffer.rows() < group.rows || buffer.cols() < group.count)
         buffer.resize(Config.max_tile, std::max(buffer.cols(), group.count));
@@ -294,7 +290,7 @@ class GraphHyperNetwork {
       weight_decoder_.decode_tile_column(c, group.rows,
                                          features.middleCols(group.first, group.count), out);
       for (Index k = 0; k < group.count; ++k) {
-        const LayerRef& ref = groups.refs[static_cast<std::size_t>(group.first + k)];
+        const detail::LayerRef& ref = groups.refs[static_cast<std::size_t>(group.first + k)];
         auto& weight = policies[ref.policy].weight(ref.layer).value;
         const Scalar scale = Weights::normaliser(weight.cols());
         const Index tile = Config.max_tile;
@@ -322,12 +318,14 @@ class GraphHyperNetwork {
 
   // Parameters (values and Adam moments) with the dimensions and config they belong to.
   void save(core::CheckpointWriter& writer, const std::string& prefix) const {
-    for (const auto& [name, value] : header()) writer.add_int(prefix + "/" + name, value);
+    for (const auto& [name, value] : checkpoint_header(Config, obs_dim_, act_dim_, sizeof(Scalar)))
+      writer.add_int(prefix + "/" + name, value);
     writer.add_params(prefix + "/params", *this);
   }
 
   void load(const core::CheckpointReader& reader, const std::string& prefix) {
-    for (const auto& [name, value] : header()) {
+    for (const auto& [name, value] :
+         checkpoint_header(Config, obs_dim_, act_dim_, sizeof(Scalar))) {
       const std::int64_t stored = reader.read_int(prefix + "/" + name);
       core::require(stored == value, "GraphHyperNetwork::load: checkpoint '", reader.source(),
                     "' has ", prefix, "/", name, " = ", stored, ", this GHN has ", value);
@@ -347,97 +345,9 @@ class GraphHyperNetwork {
     Nodes node_grad;
   };
 
-  struct LayerRef {
-    std::size_t policy = 0;
-    std::size_t layer = 0;
-  };
-  struct BlockGroup {
-    Index rows = 0;   // min(fan_out, tile)
-    Index cols = 0;   // min(fan_in, tile)
-    Index first = 0;  // first slot
-    Index count = 0;
-  };
-  struct BlockGroups {
-    std::vector<LayerRef> refs;           // by slot; the slots of one group are contiguous
-    std::vector<std::size_t> slot;        // slot of (architecture i, layer l) at first_slot[i] + l
-    std::vector<std::size_t> first_slot;  // per architecture
-    std::vector<BlockGroup> groups;
-    std::vector<std::pair<std::size_t, Index>> tasks;  // (group, tile column)
-  };
-
-  // Every layer of every architecture, grouped by block shape; checks the policies' shapes.
-  BlockGroups group_layers(const arch::SearchSpace& space,
-                           const std::vector<Policy>& policies) const {
-    BlockGroups result;
-    const Index tile = Config.max_tile;
-    std::map<std::pair<Index, Index>, std::vector<std::size_t>> by_shape;  // -> flat layer ids
-    std::vector<LayerRef> flat;
-    ArchGraph graph;
-    for (std::size_t i = 0; i < space.size(); ++i) {
-      graph.assign(space[i], obs_dim_, act_dim_);
-      require_policy_shape(graph, policies[i], "GraphHyperNetwork::estimate_all");
-      result.first_slot.push_back(flat.size());
-      for (std::size_t l = 0; l < graph.num_layers(); ++l) {
-        const auto& shape = graph.layer(l);
-        by_shape[{std::min(shape.outputs, tile), std::min(shape.inputs, tile)}].push_back(
-            flat.size());
-        flat.push_back({i, l});
-      }
-    }
-    result.slot.resize(flat.size());
-    for (const auto& [shape, members] : by_shape) {
-      const BlockGroup group{shape.first, shape.second, static_cast<Index>(result.refs.size()),
-                             static_cast<Index>(members.size())};
-      for (std::size_t id : members) {
-        result.slot[id] = result.refs.size();
-        result.refs.push_back(flat[id]);
-      }
-      for (Index c = 0; c < group.cols; ++c) result.tasks.emplace_back(result.groups.size(), c);
-      result.groups.push_back(group);
-    }
-    return result;
-  }
-
-  // f(task, slot) for task < n; `slot` names the thread's scratch (caches, buffers).
-  template <class F>
-  static void parallel_for(core::ThreadPool& pool, std::size_t n, F&& f) {
-    pool.parallel_chunks(static_cast<Index>(n), 1, [&](Index begin, Index end, int slot) {
-      for (Index t = begin; t < end; ++t)
-        f(static_cast<std::size_t>(t), static_cast<std::size_t>(slot));
-    });
-  }
-
   static Index checked_dim(Index dim, const char* name) {
     core::require(dim > 0, "GraphHyperNetwork: ", name, " = ", dim, ", expected a positive size");
     return dim;
-  }
-
-  [[nodiscard]] std::vector<std::pair<std::string, std::int64_t>> header() const {
-    return {{"obs_dim", obs_dim_},
-            {"act_dim", act_dim_},
-            {"hidden", Config.hidden},
-            {"rounds", Config.rounds},
-            {"decoder_hidden", Config.decoder_hidden},
-            {"decoder_features", Config.decoder_features},
-            {"max_tile", Config.max_tile},
-            {"bias_hidden", Config.bias_hidden},
-            {"scalar_bytes", static_cast<std::int64_t>(sizeof(Scalar))}};
-  }
-
-  void require_policy_shape(const ArchGraph& graph, const Policy& policy, const char* where) const {
-    bool ok = policy.num_layers() == graph.num_layers();
-    for (std::size_t l = 0; ok && l < graph.num_layers(); ++l)
-      ok = policy.weight(l).rows() == graph.layer(l).outputs &&
-           policy.weight(l).cols() == graph.layer(l).inputs;
-    if (!ok) {
-      std::ostringstream shape;
-      std::ostringstream expected;
-      shape << policy.input_size();
-      for (std::size_t l = 0; l < policy.num_layers(); ++l) shape << '-' << policy.weight(l).rows();
-      expected << obs_dim_;
-      for (const auto& layer : graph.layers()) expected << '-' << layer.outputs;
-      core::fail(where, ": policy has shape ", shape.str(), ", expected ", expected.str());
-    }
   }
 
   // GNN, node embeddings and decoder features of every layer, in cache.
@@ -445,7 +355,7 @@ class GraphHyperNetwork {
                         const Policy& policy) const {
     cache.valid_ = false;
     cache.graph_.assign(arch, obs_dim_, act_dim_);
-    require_policy_shape(cache.graph_, policy, "GraphHyperNetwork::estimate");
+    detail::require_policy_shape(cache.graph_, policy, obs_dim_, "GraphHyperNetwork::estimate");
     const auto& nodes =
         gnn_.forward(cache.graph_, Scalar(1) / static_cast<Scalar>(Config.max_tile), cache.gnn_);
     const auto layers = static_cast<Index>(cache.graph_.num_layers());
