@@ -110,7 +110,7 @@ void BM_DartsPpo(benchmark::State& state) {
   }
   // A cell of the densest kind δ(α) can give: every kept edge a dense_relu op.
   supernet.visit_arch_params(
-      [](auto& alpha) { alpha.value(darts::DefaultOpSet::index_of<darts::DenseRelu>, 0) = 1; });
+      [](auto& alpha) { alpha.value(darts::DefaultOpSet::index_of<darts::DenseReluOp>, 0) = 1; });
   CellPolicy cell = darts::discretize(supernet, 2, rng);
   state.SetLabel("discrete cell width " + std::to_string(width) + ", K = 2, dense_relu edges");
   run<E>(state, std::move(cell), iterations);

@@ -75,7 +75,7 @@ class Gate {
 static_assert(darts::Op<Gate<double>>);
 
 // The op set: Zero and Skip are required (a static_assert says so), the rest is the user's.
-using MyOpSet = darts::OpSet<darts::Zero, darts::Skip, Gate, darts::DenseTanh, darts::Tanh>;
+using MyOpSet = darts::OpSet<darts::ZeroOp, darts::SkipOp, Gate, darts::DenseTanhOp, darts::TanhOp>;
 constexpr int nodes = 3;
 using MyPolicy = darts::SupernetPolicy<float, nodes, MyOpSet>;
 

@@ -8,17 +8,17 @@ using nasrl::core::Rng;
 namespace {
 
 constexpr std::size_t zero = DefaultOpSet::zero_index;
-constexpr std::size_t skip = DefaultOpSet::index_of<Skip>;
-constexpr std::size_t dense_relu = DefaultOpSet::index_of<DenseRelu>;
-constexpr std::size_t dense_tanh = DefaultOpSet::index_of<DenseTanh>;
-constexpr std::size_t dense = DefaultOpSet::index_of<Dense>;
-constexpr std::size_t relu = DefaultOpSet::index_of<Relu>;
-constexpr std::size_t tanh_op = DefaultOpSet::index_of<Tanh>;
+constexpr std::size_t skip = DefaultOpSet::index_of<SkipOp>;
+constexpr std::size_t dense_relu = DefaultOpSet::index_of<DenseReluOp>;
+constexpr std::size_t dense_tanh = DefaultOpSet::index_of<DenseTanhOp>;
+constexpr std::size_t dense = DefaultOpSet::index_of<DenseOp>;
+constexpr std::size_t relu = DefaultOpSet::index_of<ReluOp>;
+constexpr std::size_t tanh_op = DefaultOpSet::index_of<TanhOp>;
 
 struct HandSetEdge {
   Index node, from;
   std::size_t op;
-  double strength;  // α of that op; Zero gets a larger α on every edge
+  double strength;  // α of that op; ZeroOp gets a larger α on every edge
 };
 
 // Two inputs, three nodes. Per node the kept edges at K = 2 are marked.
@@ -49,7 +49,7 @@ Matrix<double> random_matrix(Index rows, Index cols, Rng& rng) {
   return m;
 }
 
-// Makes every supernet edge (numerically exactly) one-hot: the discrete op on kept edges, Zero
+// Makes every supernet edge (numerically exactly) one-hot: the discrete op on kept edges, ZeroOp
 // on the others. exp(-1000) underflows to 0, so the other ops get weight 0 exactly.
 template <int I>
 void make_one_hot(Cell<double, I>& cell, const DiscreteCell<double, DefaultOpSet>& discrete) {
@@ -84,7 +84,7 @@ TEST_CASE("discretisation picks the argmax non-Zero op and the top-K edges", "[n
       REQUIRE(chosen[node][e].probability == Approx(mixed.weights()(Index(chosen[node][e].op))));
     }
   }
-  // Zero has the largest weight on every edge and is still never chosen.
+  // ZeroOp has the largest weight on every edge and is still never chosen.
   for (const auto& e : hand_set)
     REQUIRE(cell.edge(e.node, e.from).weights().maxCoeff() ==
             cell.edge(e.node, e.from).weights()(Index(zero)));

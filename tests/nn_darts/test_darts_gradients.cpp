@@ -46,7 +46,7 @@ class Scale {
 };
 static_assert(Op<Scale<double>>);
 
-using CustomOpSet = OpSet<Zero, Skip, Scale, DenseTanh>;
+using CustomOpSet = OpSet<ZeroOp, SkipOp, Scale, DenseTanhOp>;
 
 Matrix<double> random_matrix(Index rows, Index cols, Rng& rng, double scale = 1.0) {
   Matrix<double> m(rows, cols);
@@ -73,9 +73,9 @@ struct OpAsModel {
 
 }  // namespace
 
-TEMPLATE_TEST_CASE("every op passes the gradient check", "[nn_darts][grad]", Zero<double>,
-                   Skip<double>, Dense<double>, DenseRelu<double>, DenseTanh<double>, Relu<double>,
-                   Tanh<double>, Scale<double>) {
+TEMPLATE_TEST_CASE("every op passes the gradient check", "[nn_darts][grad]", ZeroOp<double>,
+                   SkipOp<double>, DenseOp<double>, DenseReluOp<double>, DenseTanhOp<double>,
+                   ReluOp<double>, TanhOp<double>, Scale<double>) {
   static_assert(Op<TestType>);
   Rng rng{1};
   OpAsModel<TestType> model{TestType(5)};
@@ -88,28 +88,28 @@ TEMPLATE_TEST_CASE("every op passes the gradient check", "[nn_darts][grad]", Zer
 TEST_CASE("ops compute what their names say", "[nn_darts]") {
   Rng rng{3};
   const Batch<double> x = random_matrix(3, 4, rng);
-  REQUIRE(Zero<double>(3).forward(x).isZero(0));
-  REQUIRE(Skip<double>(3).forward(x) == x);
-  REQUIRE(Relu<double>(3).forward(x) == Batch<double>(x.cwiseMax(0.0)));
-  REQUIRE(Tanh<double>(3).forward(x).isApprox(Batch<double>(x.array().tanh().matrix())));
-  DenseTanh<double> dense(3);
+  REQUIRE(ZeroOp<double>(3).forward(x).isZero(0));
+  REQUIRE(SkipOp<double>(3).forward(x) == x);
+  REQUIRE(ReluOp<double>(3).forward(x) == Batch<double>(x.cwiseMax(0.0)));
+  REQUIRE(TanhOp<double>(3).forward(x).isApprox(Batch<double>(x.array().tanh().matrix())));
+  DenseTanhOp<double> dense(3);
   dense.init(rng);
   const auto& layer = dense.layer();
   const Batch<double> expected =
       ((layer.weight.value * x).colwise() + layer.bias.value.col(0)).array().tanh().matrix();
   REQUIRE(dense.forward(x).isApprox(expected));
-  REQUIRE_THROWS_WITH(Skip<double>(3).forward(random_matrix(4, 2, rng)),
+  REQUIRE_THROWS_WITH(SkipOp<double>(3).forward(random_matrix(4, 2, rng)),
                       Catch::Contains("input has 4 rows, expected the width 3"));
-  REQUIRE_THROWS_WITH(Dense<double>(0), Catch::Contains("width 0"));
+  REQUIRE_THROWS_WITH(DenseOp<double>(0), Catch::Contains("width 0"));
 }
 
 TEST_CASE("OpSet knows its ops, their order and names", "[nn_darts]") {
   STATIC_REQUIRE(DefaultOpSet::size == 7);
   STATIC_REQUIRE(DefaultOpSet::zero_index == 0);
-  STATIC_REQUIRE(DefaultOpSet::index_of<Skip> == 1);
-  STATIC_REQUIRE(DefaultOpSet::index_of<Tanh> == 6);
-  STATIC_REQUIRE(DefaultOpSet::contains<DenseRelu>);
-  STATIC_REQUIRE_FALSE(CustomOpSet::contains<DenseRelu>);
+  STATIC_REQUIRE(DefaultOpSet::index_of<SkipOp> == 1);
+  STATIC_REQUIRE(DefaultOpSet::index_of<TanhOp> == 6);
+  STATIC_REQUIRE(DefaultOpSet::contains<DenseReluOp>);
+  STATIC_REQUIRE_FALSE(CustomOpSet::contains<DenseReluOp>);
   STATIC_REQUIRE(CustomOpSet::index_of<Scale> == 2);
   REQUIRE(DefaultOpSet::names[2] == "dense_relu");
   REQUIRE(CustomOpSet::names[2] == "scale");

@@ -2,7 +2,7 @@
 // DARTS ops on feature vectors (docs/design.md §7, seed 001 §2): each op maps a width-D batch
 // (D x B, one sample per column) to a width-D batch. An op is a class template over the scalar
 // type that satisfies `Op`; an op set is a compile-time list of such templates and must contain
-// Zero and Skip. A user-defined op drops into a cell by satisfying the same concept.
+// ZeroOp and SkipOp. A user-defined op drops into a cell by satisfying the same concept.
 
 #include <array>
 #include <concepts>
@@ -55,11 +55,11 @@ void require_gradient(const Batch<S>& dy, const Batch<S>& output, std::string_vi
 
 // Outputs zeros: lets the search switch an edge off.
 template <class S>
-class Zero {
+class ZeroOp {
  public:
   using scalar_type = S;
   static constexpr std::string_view name = "zero";
-  explicit Zero(Index width) : width_(width) { detail::require_width(width, name); }
+  explicit ZeroOp(Index width) : width_(width) { detail::require_width(width, name); }
   [[nodiscard]] Index width() const { return width_; }
   void init(core::Rng&) {}
   const Batch<S>& forward(const Batch<S>& x) {
@@ -84,11 +84,11 @@ class Zero {
 
 // Identity (the skip connection).
 template <class S>
-class Skip {
+class SkipOp {
  public:
   using scalar_type = S;
   static constexpr std::string_view name = "skip";
-  explicit Skip(Index width) : width_(width) { detail::require_width(width, name); }
+  explicit SkipOp(Index width) : width_(width) { detail::require_width(width, name); }
   [[nodiscard]] Index width() const { return width_; }
   void init(core::Rng&) {}
   const Batch<S>& forward(const Batch<S>& x) {
@@ -114,10 +114,10 @@ class Skip {
 namespace detail {
 // A width -> width nn::Dense with a fused activation; Name is supplied by the public op.
 template <class S, class Act, class Derived>
-class DenseOp {
+class DenseOpBase {
  public:
   using scalar_type = S;
-  explicit DenseOp(Index width) : dense_((require_width(width, Derived::name), width), width) {}
+  explicit DenseOpBase(Index width) : dense_((require_width(width, Derived::name), width), width) {}
   [[nodiscard]] Index width() const { return dense_.output_size(); }
   // Orthogonal weights with gain 1 and zero bias, so that the op roughly preserves the scale.
   void init(core::Rng& rng) { dense_.init_orthogonal(rng, 1.0); }
@@ -142,10 +142,10 @@ class DenseOp {
 
 // A parameter-free element-wise activation.
 template <class S, class Act, class Derived>
-class ActivationOp {
+class ActivationOpBase {
  public:
   using scalar_type = S;
-  explicit ActivationOp(Index width) : width_(width) { require_width(width, Derived::name); }
+  explicit ActivationOpBase(Index width) : width_(width) { require_width(width, Derived::name); }
   [[nodiscard]] Index width() const { return width_; }
   void init(core::Rng&) {}
   const Batch<S>& forward(const Batch<S>& x) {
@@ -172,38 +172,38 @@ class ActivationOp {
 }  // namespace detail
 
 template <class S>
-class Dense : public detail::DenseOp<S, nn::Identity, Dense<S>> {
+class DenseOp : public detail::DenseOpBase<S, nn::Identity, DenseOp<S>> {
  public:
   static constexpr std::string_view name = "dense";
-  using detail::DenseOp<S, nn::Identity, Dense<S>>::DenseOp;
+  using detail::DenseOpBase<S, nn::Identity, DenseOp<S>>::DenseOpBase;
 };
 
 template <class S>
-class DenseRelu : public detail::DenseOp<S, nn::Relu, DenseRelu<S>> {
+class DenseReluOp : public detail::DenseOpBase<S, nn::Relu, DenseReluOp<S>> {
  public:
   static constexpr std::string_view name = "dense_relu";
-  using detail::DenseOp<S, nn::Relu, DenseRelu<S>>::DenseOp;
+  using detail::DenseOpBase<S, nn::Relu, DenseReluOp<S>>::DenseOpBase;
 };
 
 template <class S>
-class DenseTanh : public detail::DenseOp<S, nn::Tanh, DenseTanh<S>> {
+class DenseTanhOp : public detail::DenseOpBase<S, nn::Tanh, DenseTanhOp<S>> {
  public:
   static constexpr std::string_view name = "dense_tanh";
-  using detail::DenseOp<S, nn::Tanh, DenseTanh<S>>::DenseOp;
+  using detail::DenseOpBase<S, nn::Tanh, DenseTanhOp<S>>::DenseOpBase;
 };
 
 template <class S>
-class Relu : public detail::ActivationOp<S, nn::Relu, Relu<S>> {
+class ReluOp : public detail::ActivationOpBase<S, nn::Relu, ReluOp<S>> {
  public:
   static constexpr std::string_view name = "relu";
-  using detail::ActivationOp<S, nn::Relu, Relu<S>>::ActivationOp;
+  using detail::ActivationOpBase<S, nn::Relu, ReluOp<S>>::ActivationOpBase;
 };
 
 template <class S>
-class Tanh : public detail::ActivationOp<S, nn::Tanh, Tanh<S>> {
+class TanhOp : public detail::ActivationOpBase<S, nn::Tanh, TanhOp<S>> {
  public:
   static constexpr std::string_view name = "tanh";
-  using detail::ActivationOp<S, nn::Tanh, Tanh<S>>::ActivationOp;
+  using detail::ActivationOpBase<S, nn::Tanh, TanhOp<S>>::ActivationOpBase;
 };
 
 namespace detail {
@@ -221,7 +221,7 @@ struct OpSet {
   template <template <class> class O>
   static constexpr bool contains = (detail::SameTemplate<O, Ops>::value || ...);
 
-  static_assert(contains<Zero> && contains<Skip>,
+  static_assert(contains<ZeroOp> && contains<SkipOp>,
                 "OpSet: every op set must contain Zero and Skip (seed 001 §2)");
   static_assert((Op<Ops<double>> && ...), "OpSet: every entry must satisfy nasrl::nn::darts::Op");
 
@@ -233,7 +233,7 @@ struct OpSet {
     return found ? index : size;
   }();
 
-  static constexpr std::size_t zero_index = index_of<Zero>;
+  static constexpr std::size_t zero_index = index_of<ZeroOp>;
 
   static constexpr std::array<std::string_view, size> names{Ops<double>::name...};
 
@@ -244,6 +244,6 @@ struct OpSet {
 };
 
 // The default dense op set of docs/design.md §7.
-using DefaultOpSet = OpSet<Zero, Skip, DenseRelu, DenseTanh, Dense, Relu, Tanh>;
+using DefaultOpSet = OpSet<ZeroOp, SkipOp, DenseReluOp, DenseTanhOp, DenseOp, ReluOp, TanhOp>;
 
 }  // namespace nasrl::nn::darts
