@@ -131,3 +131,18 @@ def test_ppo_learns_pendulum_as_the_cpp_learning_test_with_its_seed(reference, t
             if terminated or truncated:
                 break
     assert total / 10 > -400
+
+
+def test_training_releases_the_gil():
+    # Python code runs beside train(): with the GIL held through the C++ loop, the counter below
+    # could not move until training ended.
+    import threading
+
+    run = nasrl.Ppo(small_config())
+    worker = threading.Thread(target=run.train, args=(512 * 6,))
+    count = 0
+    worker.start()
+    while worker.is_alive():
+        count += 1
+    worker.join()
+    assert run.iteration == 6 and count > 1000
