@@ -71,3 +71,12 @@ if(NASRL_BUILD_TESTS AND TARGET export_policy)
   set_tests_properties(export_policy_rejects_missing_file PROPERTIES
                        PASS_REGULAR_EXPRESSION "export_policy: .*no_such_policy.ckpt")
 endif()
+
+# sparse_walker: a study stopped by a signal continues bitwise where it stopped.
+if(NASRL_BUILD_TESTS AND TARGET sparse_walker)
+  add_test(NAME sparse_walker_resumes
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sparse_walker/test_resume.sh
+                   $<TARGET_FILE:sparse_walker> ${CMAKE_CURRENT_BINARY_DIR}/sparse_walker_resume)
+  set_tests_properties(sparse_walker_resumes PROPERTIES
+                       PASS_REGULAR_EXPRESSION "resumed run equals the uninterrupted one")
+endif()

@@ -28,8 +28,10 @@ class StopOnSignal {
   }
 
   // After train(): when a signal ended it, writes the checkpoint and throws StoppedBySignal.
+  // `how_to_continue` is the message's advice (default: --resume with the checkpoint).
   template <class Trainer>
-  void finish(Trainer& trainer, const std::string& program) const {
+  void finish(Trainer& trainer, const std::string& program,
+              const std::string& how_to_continue = {}) const {
     if (!signals_ || !nasrl::core::StopSignals::stop_requested()) return;
     const std::string signal = std::to_string(nasrl::core::StopSignals::received_signal());
     const std::string& path = trainer.config().checkpoint;
@@ -38,8 +40,9 @@ class StopOnSignal {
       throw StoppedBySignal{program + ": stopped by signal " + signal + where +
                             ", no checkpoint written (--checkpoint is empty)"};
     trainer.save_checkpoint(path);
-    throw StoppedBySignal{program + ": stopped by signal " + signal + where + ", checkpoint at " +
-                          path + " (continue with --resume " + path + ")"};
+    throw StoppedBySignal{
+        program + ": stopped by signal " + signal + where + ", checkpoint at " + path + " (" +
+        (how_to_continue.empty() ? "continue with --resume " + path : how_to_continue) + ")"};
   }
 
  private:

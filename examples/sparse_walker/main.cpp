@@ -7,7 +7,10 @@
 //   sparse_walker --archs tree2 tree43 --seeds 1 --out runs/sparse_walker   # a subset
 //   sparse_walker --summary-only --out runs/sparse_walker                   # table and plots
 // A run whose results.json exists is skipped, so several processes can share one study folder
-// (each given its own --archs / --seeds) and a stopped study continues where it was.
+// (each given its own --archs / --seeds) and a stopped study continues where it was: a run writes
+// checkpoint.ckpt every --checkpoint-every iterations (and on Ctrl-C / SIGTERM, which stop the
+// study after the current iteration), and the same command resumes it from there, bitwise as if
+// it had not stopped.
 // Outputs in --out: <arch>/seed<k>/{config.json,train.csv,sparsity.csv,results.json}, then
 // summary.csv, summary.md, learning_curves.png, sparsity_h1.png, sparsity_h2.png and the CSVs
 // behind the plots (means over seeds).
@@ -29,6 +32,7 @@
 #include "../common/output_files.hpp"
 #include "../common/ppo_cli.hpp"
 #include "../common/seed_stats.hpp"
+#include "../common/stop_on_signal.hpp"
 #include "nasrl/env/bullet/walker.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/smoothness.hpp"
@@ -124,24 +128,61 @@ std::vector<std::string> layer_names(std::size_t count) {
   return names;
 }
 
-// Trains one architecture with one seed, evaluates it and writes the run folder.
+// The sparsity rows of the run so far: those of an earlier sitting (read back, up to the
+// checkpoint it resumed from) and this sitting's.
+struct SparsityLog {
+  std::string earlier_rows;
+  eval::SparsityRecorder recorder;
+
+  void write(const fs::path& path) const {
+    const std::string text = recorder.csv();
+    const std::size_t body = text.find('\n') + 1;
+    nasrl_examples::write_text(path, text.substr(0, body) + earlier_rows + text.substr(body));
+  }
+};
+
+// Rows of a sparsity.csv before env step `before` (without the header).
+std::string sparsity_rows_before(const fs::path& path, long before) {
+  std::ifstream in(path);
+  std::string line;
+  std::string rows;
+  for (bool header = true; std::getline(in, line); header = false)
+    if (!header && !line.empty() && std::stol(line.substr(0, line.find(','))) < before)
+      rows += line + "\n";
+  return rows;
+}
+
+// Trains one architecture with one seed, evaluates it and writes the run folder; continues from
+// the folder's checkpoint when an earlier sitting left one.
 template <class Policy>
 void train_and_evaluate(const std::string& arch, Policy policy, rl::PpoConfig config, long steps,
-                        const StudyOptions& study, const fs::path& dir) {
+                        const StudyOptions& study, const fs::path& dir,
+                        const nasrl_examples::StopOnSignal& stop) {
   fs::create_directories(dir);
   config.csv_log = (dir / "train.csv").string();
+  config.checkpoint = (dir / "checkpoint.ckpt").string();
   rl::save_config(config, dir / "config.json");
   const Size size = size_of(policy);
   env::VecEnv<Walker> envs(config.num_envs, config.seed, config.env_threads);
   rl::Ppo<Walker, float, Policy> trainer(config, std::move(policy), envs,
                                          core::Rng{config.seed}.split(1), arch);
-  eval::SparsityRecorder sparsity(
-      layer_names(applied_hidden_weights(trainer.actor().policy(0)).size()));
-  sparsity.record(0, applied_hidden_weights(trainer.actor().policy(0)));
+  const auto weights = [&] { return applied_hidden_weights(trainer.actor().policy(0)); };
+  SparsityLog sparsity{{}, eval::SparsityRecorder(layer_names(weights().size()))};
+  if (fs::exists(config.checkpoint)) {
+    trainer.load_checkpoint(config.checkpoint);
+    nasrl_examples::keep_rows_up_to(config.csv_log, trainer.iteration());
+    sparsity.earlier_rows = sparsity_rows_before(dir / "sparsity.csv", trainer.env_steps());
+    std::cerr << "sparse_walker: " << dir.string() << " resumed at " << trainer.env_steps()
+              << " env steps\n";
+  }
+  sparsity.recorder.record(trainer.env_steps(), weights());
   trainer.train(steps, [&](const rl::IterationStats& stats) {
-    sparsity.record(stats.env_steps, applied_hidden_weights(trainer.actor().policy(0)));
+    sparsity.recorder.record(stats.env_steps, weights());
+    sparsity.write(dir / "sparsity.csv");  // every row up to the checkpoint survives a crash
+    stop.poll(trainer);
   });
-  sparsity.write_csv(dir / "sparsity.csv");
+  sparsity.write(dir / "sparsity.csv");
+  stop.finish(trainer, "sparse_walker", "run the same command to continue");
 
   env::VecEnv<Walker> eval_envs(study.eval_episodes, config.seed + 1000, config.env_threads);
   eval::EvalOptions options;
@@ -164,7 +205,7 @@ void train_and_evaluate(const std::string& arch, Policy policy, rl::PpoConfig co
         }
         return metrics;
       });
-  const auto& final_record = sparsity.records().back();
+  const auto& final_record = sparsity.recorder.records().back();
   nlohmann::json results{
       {"arch", arch},
       {"seed", config.seed},
@@ -189,23 +230,24 @@ void train_and_evaluate(const std::string& arch, Policy policy, rl::PpoConfig co
 }
 
 void run_one(const std::string& arch, const rl::PpoConfig& config, long steps,
-             const StudyOptions& study, const fs::path& dir) {
+             const StudyOptions& study, const fs::path& dir,
+             const nasrl_examples::StopOnSignal& stop) {
   core::Rng init = core::Rng{config.seed}.split(0);
   auto dense = [&] {
     DenseMlp mlp(Walker::obs_dim, {64, 64}, Walker::act_dim);
     mlp.init_orthogonal(init, hidden_gain, output_gain);
     return mlp;
   };
-  if (arch == "dense") return train_and_evaluate(arch, dense(), config, steps, study, dir);
+  if (arch == "dense") return train_and_evaluate(arch, dense(), config, steps, study, dir, stop);
   if (arch == "l1")
     return train_and_evaluate(arch, L1Mlp(dense(), study.l1_lambda, {{0, 1}}), config, steps, study,
-                              dir);
+                              dir, stop);
   if (arch == "sparse50" || arch == "sparse70") {
     DenseMlp mlp = dense();
     const double fraction = arch == "sparse50" ? 0.5 : 0.7;
     for (std::size_t l = 0; l < 2; ++l)
       nn::sparse::zero_random_fraction(mlp.weight(l).value, init, fraction);
-    return train_and_evaluate(arch, std::move(mlp), config, steps, study, dir);
+    return train_and_evaluate(arch, std::move(mlp), config, steps, study, dir, stop);
   }
   if (arch == "tree2" || arch == "tree43") {
     // The seed's trees: 7 pairs x 10 units, three layers combining pairs; 4 tuples of (up to) 4
@@ -214,7 +256,7 @@ void run_one(const std::string& arch, const rl::PpoConfig& config, long steps,
                               : nn::sparse::binary_tree(Walker::obs_dim, {4, 3}, 17),
               Walker::act_dim);
     tree.init_orthogonal(init, hidden_gain, output_gain);
-    return train_and_evaluate(arch, std::move(tree), config, steps, study, dir);
+    return train_and_evaluate(arch, std::move(tree), config, steps, study, dir, stop);
   }
   if (arch == "softmax") {
     const nn::sparse::SoftmaxAttention attention{.expected_inputs = study.softmax_k,
@@ -224,7 +266,7 @@ void run_one(const std::string& arch, const rl::PpoConfig& config, long steps,
     hidden.emplace_back(64, 64, attention);
     SoftmaxMlp policy(std::move(hidden), Walker::act_dim);
     policy.init_orthogonal(init, hidden_gain, output_gain);
-    return train_and_evaluate(arch, std::move(policy), config, steps, study, dir);
+    return train_and_evaluate(arch, std::move(policy), config, steps, study, dir, stop);
   }
   if (arch == "remoid") {
     const nn::sparse::RemoidAttention attention{.slope = study.remoid_slope};
@@ -233,7 +275,7 @@ void run_one(const std::string& arch, const rl::PpoConfig& config, long steps,
     hidden.emplace_back(64, 64, attention);
     RemoidMlp policy(std::move(hidden), Walker::act_dim);
     policy.init_orthogonal(init, hidden_gain, output_gain);
-    return train_and_evaluate(arch, std::move(policy), config, steps, study, dir);
+    return train_and_evaluate(arch, std::move(policy), config, steps, study, dir, stop);
   }
   core::fail("sparse_walker: architecture '", arch, "' is unknown, expected one of dense, l1, ",
              "sparse50, sparse70, tree2, tree43, softmax, remoid");
@@ -516,6 +558,7 @@ int main(int argc, char** argv) {
   try {
     const fs::path out = out_dir;
     fs::create_directories(out);
+    const nasrl_examples::StopOnSignal stop(true);
     if (!summary_only)
       for (const auto& arch : archs)
         for (const auto seed : seeds) {
@@ -526,9 +569,11 @@ int main(int argc, char** argv) {
           }
           rl::PpoConfig run_config = config;
           run_config.seed = seed;
-          run_one(arch, run_config, steps, study, dir);
+          run_one(arch, run_config, steps, study, dir, stop);
         }
     summarise(out);
+  } catch (const nasrl_examples::StoppedBySignal& stopped) {
+    std::cerr << stopped.message << "\n";
   } catch (const std::exception& error) {
     std::cerr << "sparse_walker: " << error.what() << "\n";
     return 1;
