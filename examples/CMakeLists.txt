@@ -80,3 +80,15 @@ if(NASRL_BUILD_TESTS AND TARGET sparse_walker)
   set_tests_properties(sparse_walker_resumes PROPERTIES
                        PASS_REGULAR_EXPRESSION "resumed run equals the uninterrupted one")
 endif()
+
+# darts_walker: a finished method of a seed is not run again when the study is started again.
+if(NASRL_BUILD_TESTS AND TARGET darts_walker)
+  set(nasrl_darts_out ${CMAKE_CURRENT_BINARY_DIR}/darts_walker_skip)
+  add_test(NAME darts_walker_skips_finished_methods
+           COMMAND bash -c "rm -rf \"$STUDY\" && \"$0\" \"$@\" && \"$0\" \"$@\""
+                   $<TARGET_FILE:darts_walker> --methods mlp --seeds 1 --retrain-steps 512
+                   --num-envs 2 --rollout-steps 256 --eval-episodes 1 --out ${nasrl_darts_out})
+  set_tests_properties(darts_walker_skips_finished_methods PROPERTIES
+                       ENVIRONMENT STUDY=${nasrl_darts_out}
+                       PASS_REGULAR_EXPRESSION "mlp of seed 1 is done, skipped")
+endif()

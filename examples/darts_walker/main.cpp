@@ -9,7 +9,8 @@
 // search ends); --summarize then reads every seed folder and writes table.md, table.csv,
 // learning_curves.png, alpha_weights.png (first seed) and cell.dot (first seed). Per seed:
 // <method>_train.csv (trainer log), alpha_weights.csv, cell.txt/cell.dot, random_candidates.csv,
-// <method>.json.
+// <method>.json. A method whose results are written (<method>.json; darts: with its retraining)
+// is skipped, so a stopped study continues with the method it was in (which starts over).
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -437,6 +438,13 @@ void summarize(const Options& options, const fs::path& out) {
                   fs::copy_options::overwrite_existing);
 }
 
+// Whether `method` of the seed folder `dir` has finished: its results are written last.
+bool finished(const std::string& method, const fs::path& dir) {
+  if (method != "darts") return fs::exists(dir / (method + ".json"));
+  return fs::exists(dir / "darts.json") &&
+         nlohmann::json::parse(std::ifstream(dir / "darts.json")).contains("retrain");
+}
+
 rl::PpoConfig walker_defaults() {
   rl::PpoConfig config;
   config.num_envs = 16;
@@ -502,6 +510,10 @@ int main(int argc, char** argv) {
         config.seed = seed;
         rl::save_config(config, dir / "config.json");
         for (const auto& method : options.methods) {
+          if (finished(method, dir)) {
+            std::cerr << "darts_walker: " << method << " of seed " << seed << " is done, skipped\n";
+            continue;
+          }
           if (method == "darts") run_darts(options, config, seed, dir);
           if (method == "random") run_random(options, config, seed, dir);
           if (method == "mlp") run_mlp(options, config, seed, dir);
