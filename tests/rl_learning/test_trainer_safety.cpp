@@ -217,6 +217,10 @@ TEST_CASE("a resumed run reports the uninterrupted run's mean episode return",
   env::VecEnv<env::Pendulum> envs_c(config.num_envs, 5, 1);
   rl::Ppo<env::Pendulum> resumed(config, envs_c, core::Rng{2});
   resumed.load_checkpoint(checkpoint);
+  // Before training on, last_stats() already reports the checkpoint's iteration and return.
+  CHECK(resumed.last_stats().iteration == 2);
+  CHECK(resumed.last_stats().env_steps == 2 * config.samples_per_iteration());
+  CHECK(resumed.last_stats().mean_episode_return == expected[1]);
   std::vector<double> after_resume;
   resumed.train(
       total, [&](const rl::IterationStats& s) { after_resume.push_back(s.mean_episode_return); });

@@ -138,6 +138,7 @@ class Trainer {
         [&](core::CheckpointWriter& writer) { save_checkpoint(writer); },
         [&] { read_trainer_state(s, reader); },
         [&](const core::CheckpointReader& before) { read_trainer_state(s, before); });
+    restore_last_stats();
     if (s.comm != nullptr && s.comm->rank() > 0) {
       // The file holds rank 0's environments and streams: other ranks restart their episodes.
       s.rng = s.rng.split(s.rank_stream());
@@ -208,6 +209,20 @@ class Trainer {
     const core::LearningRateSchedule schedule{s.config.lr_schedule, s.config.learning_rate,
                                               s.config.final_learning_rate};
     s.adam.set_learning_rate(std::max(schedule.at(std::min(progress, 1.0)), 1e-12));
+  }
+
+  // After a load: last_stats() reports the checkpoint's iteration, env steps, learning rate and
+  // the mean return and length of its episode window (this rank's); the losses are not saved.
+  void restore_last_stats() {
+    const State& s = state_;
+    last_stats_ = IterationStats{};
+    last_stats_.iteration = s.iteration;
+    last_stats_.env_steps = s.env_steps;
+    last_stats_.learning_rate = s.adam.learning_rate();
+    const auto episodes = static_cast<double>(s.recent_episodes.size());
+    if (episodes == 0) return;
+    last_stats_.mean_episode_return = s.recent_episodes.return_sum() / episodes;
+    last_stats_.mean_episode_length = s.recent_episodes.length_sum() / episodes;
   }
 
   // Means over the last 100 episodes of each rank, pooled over ranks.
