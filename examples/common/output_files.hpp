@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 #include <string>
 
 #include "nasrl/core/error.hpp"
@@ -19,21 +18,25 @@ inline void write_text(const std::filesystem::path& path, const std::string& tex
   out << text;
 }
 
-// Keeps the header and the rows of a CSV whose first column (iteration or env steps) is at most
-// `last`: a run resumed from a checkpoint drops the rows written after it and writes them again.
+// The rows of a CSV (without its header) whose first column, an iteration or env-step count, is at
+// most `last`: what a run resumed from a checkpoint keeps of the rows it wrote before.
+inline std::string csv_rows_up_to(const std::filesystem::path& path, long last) {
+  std::ifstream in(path);
+  std::string line;
+  std::string rows;
+  for (bool header = true; std::getline(in, line); header = false)
+    if (!header && !line.empty() && std::stol(line.substr(0, line.find(','))) <= last)
+      rows += line + "\n";
+  return rows;
+}
+
+// Cuts a CSV back to its header and csv_rows_up_to(path, last); a missing file stays missing.
 inline void keep_rows_up_to(const std::filesystem::path& path, long last) {
   std::ifstream in(path);
-  if (!in) return;
-  std::string line;
-  std::string kept;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (header || (!line.empty() && std::stol(line.substr(0, line.find(','))) <= last))
-      kept += line + "\n";
-    header = false;
-  }
+  std::string header;
+  if (!std::getline(in, header)) return;
   in.close();
-  write_text(path, kept);
+  write_text(path, header + "\n" + csv_rows_up_to(path, last));
 }
 
 // Draws a gnuplot script if gnuplot is installed; a missing or failing gnuplot is a note, not

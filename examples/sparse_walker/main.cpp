@@ -141,17 +141,6 @@ struct SparsityLog {
   }
 };
 
-// Rows of a sparsity.csv before env step `before` (without the header).
-std::string sparsity_rows_before(const fs::path& path, long before) {
-  std::ifstream in(path);
-  std::string line;
-  std::string rows;
-  for (bool header = true; std::getline(in, line); header = false)
-    if (!header && !line.empty() && std::stol(line.substr(0, line.find(','))) < before)
-      rows += line + "\n";
-  return rows;
-}
-
 // Trains one architecture with one seed, evaluates it and writes the run folder; continues from
 // the folder's checkpoint when an earlier sitting left one.
 template <class Policy>
@@ -171,7 +160,9 @@ void train_and_evaluate(const std::string& arch, Policy policy, rl::PpoConfig co
   if (fs::exists(config.checkpoint)) {
     trainer.load_checkpoint(config.checkpoint);
     nasrl_examples::keep_rows_up_to(config.csv_log, trainer.iteration());
-    sparsity.earlier_rows = sparsity_rows_before(dir / "sparsity.csv", trainer.env_steps());
+    // The checkpoint's own row comes from the recorder below, from the restored weights.
+    sparsity.earlier_rows =
+        nasrl_examples::csv_rows_up_to(dir / "sparsity.csv", trainer.env_steps() - 1);
     std::cerr << "sparse_walker: " << dir.string() << " resumed at " << trainer.env_steps()
               << " env steps\n";
   }
