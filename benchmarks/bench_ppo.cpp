@@ -64,9 +64,9 @@ BENCHMARK(BM_PpoPendulumTimeToMinus200)
 // iteration), 2 epochs, ReLU 64-64 actor, lr 1e-3 constant, Adam epsilon 1e-8 (PyTorch's), gamma
 // 0.9, lambda 0.95, clip 0.2, no entropy bonus, state-independent std starting at 2, normalised
 // observations and advantages, no return normalisation, no value clipping, no gradient clipping
-// (a bound no gradient reaches). nasrl's critic is fixed to a tanh 64-64 MLP (RLtools': ReLU).
-// Timed: the whole training, one thread; reported: env steps/s and the deterministic return over
-// 100 fresh episodes.
+// (a bound no gradient reaches). The critic is RLtools' ReLU 64-64 (`critic:1`) or nasrl's
+// reference tanh 64-64 (`critic:0`). Timed: the whole training, one thread; reported: env
+// steps/s and the deterministic return over 100 fresh episodes.
 rl::PpoConfig rltools_pendulum_config() {
   rl::PpoConfig config;
   config.num_envs = 4;
@@ -92,21 +92,24 @@ rl::PpoConfig rltools_pendulum_config() {
   return config;
 }
 
-void BM_PpoPendulumRltoolsConfig(benchmark::State& state) {
+template <class Critic>
+void rltools_config_run(benchmark::State& state) {
   const rl::PpoConfig config = rltools_pendulum_config();
   const long steps = 75 * config.samples_per_iteration();
+  const auto seed = static_cast<std::uint64_t>(state.range(1));
   double deterministic_return = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    env::VecEnv<env::Pendulum> envs(config.num_envs, static_cast<std::uint64_t>(state.range(0)), 1);
-    rl::Ppo<env::Pendulum> ppo(config, envs, core::Rng{static_cast<std::uint64_t>(state.range(0))});
+    env::VecEnv<env::Pendulum> envs(config.num_envs, seed, 1);
+    rl::Ppo<env::Pendulum, float, nn::DynamicMlp<float, nn::Relu>, Critic> ppo(config, envs,
+                                                                               core::Rng{seed});
     state.ResumeTiming();
     ppo.train(steps);
     state.PauseTiming();
-    env::VecEnv<env::Pendulum> eval_envs(100, 1000 + static_cast<std::uint64_t>(state.range(0)), 1);
+    env::VecEnv<env::Pendulum> eval_envs(100, 1000 + seed, 1);
     eval::EvalOptions options;
     options.episodes = 100;
-    options.seed = 2000 + static_cast<std::uint64_t>(state.range(0));
+    options.seed = 2000 + seed;
     deterministic_return =
         eval::evaluate_policy(ppo.policy(), eval_envs, ppo.obs_norm(), options).mean_return;
     state.ResumeTiming();
@@ -116,9 +119,17 @@ void BM_PpoPendulumRltoolsConfig(benchmark::State& state) {
                          benchmark::Counter::kIsRate);
   state.counters["deterministic_return"] = deterministic_return;
 }
+
+void BM_PpoPendulumRltoolsConfig(benchmark::State& state) {
+  constexpr int obs = env::Pendulum::obs_dim;
+  if (state.range(0) == 1)
+    rltools_config_run<nn::Mlp<float, nn::Relu, obs, 64, 64, 1>>(state);
+  else
+    rltools_config_run<rl::DefaultCritic<float, obs>>(state);
+}
 BENCHMARK(BM_PpoPendulumRltoolsConfig)
-    ->ArgName("seed")
-    ->DenseRange(1, 5)
+    ->ArgNames({"critic", "seed"})
+    ->ArgsProduct({{1, 0}, benchmark::CreateDenseRange(1, 10, 1)})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);

@@ -2,7 +2,9 @@
 // Ppo<E>: regular PPO with one fixed policy — by default the ReLU MLP of
 // PpoConfig::policy_hidden with a linear mean (the baseline of every comparison), or any
 // nn::Layer the caller built: a sparse layer stack, a DARTS supernet or discretised cell
-// (Ppo<E, float, Policy>(config, std::move(policy), envs, rng)).
+// (Ppo<E, float, Policy>(config, std::move(policy), envs, rng)). The critic is the reference
+// tanh 64-64 MLP unless `Critic` names another (e.g. nn::Mlp<float, nn::Relu, E::obs_dim, 64, 64,
+// 1>).
 
 #include <string>
 #include <utility>
@@ -15,10 +17,11 @@
 
 namespace nasrl::rl {
 
-template <env::Env E, class Scalar = float, nn::Layer Policy = nn::DynamicMlp<Scalar, nn::Relu>>
-class Ppo : public Trainer<E, FixedActor<Scalar, Policy>, Scalar> {
+template <env::Env E, class Scalar = float, nn::Layer Policy = nn::DynamicMlp<Scalar, nn::Relu>,
+          class Critic = DefaultCritic<Scalar, E::obs_dim>>
+class Ppo : public Trainer<E, FixedActor<Scalar, Policy>, Scalar, Critic> {
   using Actor = FixedActor<Scalar, Policy>;
-  using Base = Trainer<E, Actor, Scalar>;
+  using Base = Trainer<E, Actor, Scalar, Critic>;
 
  public:
   // The MLP of config.policy_hidden, initialised from `rng` (orthogonal, PPO's gains).
