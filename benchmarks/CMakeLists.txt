@@ -23,6 +23,18 @@ foreach(source IN LISTS nasrl_benchmarks)
   nasrl_native(${name})
 endforeach()
 
+# The MLP benchmarks once more with the BLAS backend (-DNASRL_BLAS=ON), same source.
+# bench_nn_blas_all sends every product to the BLAS, to measure where it starts to pay.
+if(TARGET nasrl::blas)
+  foreach(name bench_nn_blas bench_nn_blas_all)
+    add_executable(${name} bench_nn.cpp)
+    target_link_libraries(${name} PRIVATE nasrl::blas benchmark::benchmark)
+    nasrl_strict_warnings(${name})
+    nasrl_native(${name})
+  endforeach()
+  target_compile_definitions(bench_nn_blas_all PRIVATE NASRL_BLAS_MIN_MULTIPLY_ADDS=0)
+endif()
+
 option(NASRL_BUILD_PEERS "Build the LibTorch peer benchmarks (slow to compile)" OFF)
 if(NASRL_BUILD_PEERS)
   find_package(Torch REQUIRED)

@@ -5,17 +5,24 @@
 // plus a square n = 1024 GEMM for the machine's peak.
 // FLOPs: 2 * in * out per layer per sample for forward; 3x that for forward+backward (the
 // forward product, dL/dW and dL/dX of every layer, the first layer's dL/dX included).
+// BM_Dense_ForwardBackward: one tanh layer width -> width at the batch sizes the library runs
+// (policies, minibatches, the evaluation of wide architectures), to place the BLAS threshold:
+// bench_nn_blas (-DNASRL_BLAS=ON) runs the same source with nasrl::blas, bench_nn_blas_all with
+// every product through the BLAS.
 // All buffers are allocated and touched before timing: first touch of fresh memory costs about
 // 11 us per 4 KiB page on these machines (docs/design.md §2).
 
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "nasrl/core/rng.hpp"
+#include "nasrl/nn/dense.hpp"
 #include "nasrl/nn/dynamic_mlp.hpp"
 #include "nasrl/nn/mlp.hpp"
 
@@ -196,6 +203,22 @@ void BM_EigenGemm_Square(benchmark::State& state) {
                                                  benchmark::Counter::kIsIterationInvariantRate);
 }
 
+void BM_Dense_ForwardBackward(benchmark::State& state) {
+  const Index width = state.range(0), batch = state.range(1);
+  core::Rng rng{6};
+  nn::Dense<Scalar, Dynamic, Dynamic, nn::Tanh> layer(width, width);
+  layer.init_orthogonal(rng, 1.0);
+  const Matrix<Scalar> x = random_batch(width, batch, rng);
+  const Matrix<Scalar> dy = random_batch(width, batch, rng);
+  layer.forward(x);
+  layer.backward(dy);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(layer.forward(x).data());
+    benchmark::DoNotOptimize(layer.backward(dy).data());
+  }
+  set_counters(state, {width, width}, batch, 3.0);
+}
+
 void small_batches(benchmark::internal::Benchmark* b) {
   b->ArgName("batch")->Arg(1)->Arg(64)->Arg(1024)->MinWarmUpTime(0.2);
 }
@@ -215,6 +238,11 @@ BENCHMARK(BM_DynamicMlp_256_256_256_Forward)->Apply(wide_batches);
 BENCHMARK(BM_EigenGemm_256_256_256_Forward)->Apply(wide_batches);
 BENCHMARK(BM_DynamicMlp_256_256_256_ForwardBackward)->Apply(wide_batches);
 BENCHMARK(BM_EigenGemm_256_256_256_ForwardBackward)->Apply(wide_batches);
+BENCHMARK(BM_Dense_ForwardBackward)
+    ->ArgNames({"width", "batch"})
+    ->ArgsProduct({{64, 128, 256}, {64, 256, 1024, 4096}})
+    ->MinWarmUpTime(0.2)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_EigenGemm_Square)
     ->ArgName("n")
     ->Arg(1024)
@@ -224,6 +252,14 @@ BENCHMARK(BM_EigenGemm_Square)
 int main(int argc, char** argv) {
   benchmark::AddCustomContext("eigen_threads", std::to_string(Eigen::nbThreads()));
   benchmark::AddCustomContext("eigen_simd", Eigen::SimdInstructionSetsInUse());
+#ifdef NASRL_USE_BLAS
+  const char* blas_threads = std::getenv("OPENBLAS_NUM_THREADS");
+  if (blas_threads == nullptr || std::string(blas_threads) != "1") {
+    std::fprintf(stderr, "bench_nn_blas measures one thread: run with OPENBLAS_NUM_THREADS=1\n");
+    return 1;
+  }
+  benchmark::AddCustomContext("blas_min_multiply_adds", std::to_string(nn::blas_min_multiply_adds));
+#endif
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -8,3 +8,13 @@ if(PKG_CONFIG_FOUND)
   pkg_check_modules(NASRL_BULLET QUIET IMPORTED_TARGET GLOBAL bullet-float64)
 endif()
 find_package(MPI QUIET COMPONENTS CXX)
+
+# An optional BLAS for the dense layers' large products (nasrl/nn/gemm.hpp): OpenBLAS unless
+# BLA_VENDOR says otherwise; the target nasrl::blas exists only with -DNASRL_BLAS=ON.
+option(NASRL_BLAS "Offer nasrl::blas: large dense-layer products through a BLAS library" OFF)
+if(NASRL_BLAS)
+  if(NOT DEFINED BLA_VENDOR)
+    set(BLA_VENDOR OpenBLAS)
+  endif()
+  find_package(BLAS REQUIRED)
+endif()

@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "nasrl/core/error.hpp"
+
 namespace nasrl::ghn {
 
 struct GhnConfig {
@@ -34,6 +36,27 @@ inline std::vector<std::pair<std::string, std::int64_t>> checkpoint_header(
           {"max_tile", config.max_tile},
           {"bias_hidden", config.bias_hidden},
           {"scalar_bytes", static_cast<std::int64_t>(scalar_bytes)}};
+}
+
+// Writer and Reader are core::CheckpointWriter / CheckpointReader (templates, so that every
+// program naming a GhnConfig does not parse the checkpoint format).
+template <class Writer>
+void write_checkpoint_header(Writer& writer, const std::string& prefix, const GhnConfig& config,
+                             std::int64_t obs_dim, std::int64_t act_dim, std::size_t scalar_bytes) {
+  for (const auto& [name, value] : checkpoint_header(config, obs_dim, act_dim, scalar_bytes))
+    writer.add_int(prefix + "/" + name, value);
+}
+
+// Refuses a checkpoint whose GHN had other dimensions or sizes, naming both values.
+template <class Reader>
+void check_checkpoint_header(const Reader& reader, const std::string& prefix, const char* what,
+                             const GhnConfig& config, std::int64_t obs_dim, std::int64_t act_dim,
+                             std::size_t scalar_bytes) {
+  for (const auto& [name, value] : checkpoint_header(config, obs_dim, act_dim, scalar_bytes)) {
+    const std::int64_t stored = reader.read_int(prefix + "/" + name);
+    core::require(stored == value, what, ": checkpoint '", reader.source(), "' has ", prefix, "/",
+                  name, " = ", stored, ", this GHN has ", value);
+  }
 }
 
 }  // namespace nasrl::ghn

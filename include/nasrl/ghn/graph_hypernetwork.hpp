@@ -25,6 +25,7 @@
 #include "nasrl/ghn/arch_graph.hpp"
 #include "nasrl/ghn/bias_decoder.hpp"
 #include "nasrl/ghn/config.hpp"
+#include "nasrl/ghn/estimate_cache.hpp"
 #include "nasrl/ghn/gated_gnn.hpp"
 #include "nasrl/ghn/layer_blocks.hpp"
 #include "nasrl/ghn/weight_decoder.hpp"
@@ -47,27 +48,7 @@ class GraphHyperNetwork {
   using Biases = BiasDecoder<Scalar, Config>;
   using Nodes = Matrix<Scalar>;
 
-  // The forward state of one architecture's estimate; reuse it across calls and give each thread
-  // its own. Its sizes depend only on the depth, so reusing it for architectures of one depth
-  // allocates nothing after the first call (keep one cache per sampled architecture, or per
-  // depth, in a training loop).
-  class EstimateCache {
-   public:
-    [[nodiscard]] const ArchGraph& graph() const { return graph_; }
-    // Inputs of the decoders' last Linear, one column per layer (for inspection and tests).
-    [[nodiscard]] const auto& weight_features() const { return weights_.features; }
-    [[nodiscard]] const auto& bias_features() const { return biases_.hidden; }
-
-   private:
-    friend class GraphHyperNetwork;
-    ArchGraph graph_;
-    typename Gnn::Workspace gnn_;
-    Nodes weight_nodes_;
-    Nodes bias_nodes_;
-    typename Weights::Workspace weights_;
-    typename Biases::Workspace biases_;
-    bool valid_ = false;
-  };
+  using EstimateCache = GhnEstimateCache<Scalar, Config>;
 
   GraphHyperNetwork(Index obs_dim, Index act_dim, core::Rng& rng)
       : obs_dim_(checked_dim(obs_dim, "obs_dim")),
@@ -292,44 +273,30 @@ class GraphHyperNetwork {
       for (Index k = 0; k < group.count; ++k) {
         const detail::LayerRef& ref = groups.refs[static_cast<std::size_t>(group.first + k)];
         auto& weight = policies[ref.policy].weight(ref.layer).value;
-        const Scalar scale = Weights::normaliser(weight.cols());
-        const Index tile = Config.max_tile;
-        for (Index j = c; j < weight.cols(); j += tile)
-          for (Index i0 = 0; i0 < weight.rows(); i0 += tile) {
-            const Index h = std::min(tile, weight.rows() - i0);
-            weight.col(j).segment(i0, h) = scale * out.col(k).head(h);
-          }
+        detail::scatter_tile_column(out.col(k), c, Config.max_tile,
+                                    Weights::normaliser(weight.cols()), weight);
       }
     });
   }
 
   template <class F>
   void visit_params(F&& f) {
-    gnn_.visit_params(f);
-    weight_decoder_.visit_params(f);
-    bias_decoder_.visit_params(f);
+    visit_all(*this, f);
   }
   template <class F>
   void visit_params(F&& f) const {
-    gnn_.visit_params(f);
-    weight_decoder_.visit_params(f);
-    bias_decoder_.visit_params(f);
+    visit_all(*this, f);
   }
 
   // Parameters (values and Adam moments) with the dimensions and config they belong to.
   void save(core::CheckpointWriter& writer, const std::string& prefix) const {
-    for (const auto& [name, value] : checkpoint_header(Config, obs_dim_, act_dim_, sizeof(Scalar)))
-      writer.add_int(prefix + "/" + name, value);
+    write_checkpoint_header(writer, prefix, Config, obs_dim_, act_dim_, sizeof(Scalar));
     writer.add_params(prefix + "/params", *this);
   }
 
   void load(const core::CheckpointReader& reader, const std::string& prefix) {
-    for (const auto& [name, value] :
-         checkpoint_header(Config, obs_dim_, act_dim_, sizeof(Scalar))) {
-      const std::int64_t stored = reader.read_int(prefix + "/" + name);
-      core::require(stored == value, "GraphHyperNetwork::load: checkpoint '", reader.source(),
-                    "' has ", prefix, "/", name, " = ", stored, ", this GHN has ", value);
-    }
+    check_checkpoint_header(reader, prefix, "GraphHyperNetwork::load", Config, obs_dim_, act_dim_,
+                            sizeof(Scalar));
     reader.read_params(prefix + "/params", *this);
   }
 
@@ -344,6 +311,13 @@ class GraphHyperNetwork {
     typename Biases::GradWorkspace biases;
     Nodes node_grad;
   };
+
+  template <class Self, class F>
+  static void visit_all(Self& self, F& f) {
+    self.gnn_.visit_params(f);
+    self.weight_decoder_.visit_params(f);
+    self.bias_decoder_.visit_params(f);
+  }
 
   static Index checked_dim(Index dim, const char* name) {
     core::require(dim > 0, "GraphHyperNetwork: ", name, " = ", dim, ", expected a positive size");

@@ -21,33 +21,10 @@
 #include "nasrl/core/param.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/ghn/config.hpp"
+#include "nasrl/ghn/tiles.hpp"
 #include "nasrl/nn/loops.hpp"
 
 namespace nasrl::ghn {
-
-namespace detail {
-// target(i, j) += or = row(j % tile) for the rows i = r, r + tile, ... of target.
-template <class Row, class Target>
-void scatter_tile_row(const Row& row, Index r, Index tile, Target& target) {
-  const Index in = target.cols();
-  for (Index i = r; i < target.rows(); i += tile)
-    for (Index j0 = 0; j0 < in; j0 += tile) {
-      const Index w = std::min(tile, in - j0);
-      target.row(i).segment(j0, w) = row.head(w).transpose();
-    }
-}
-// row[0:C] = sum over the copies of tile row r in grad (the transpose of scatter_tile_row).
-template <class Grad, class Row>
-void gather_tile_row(const Grad& grad, Index r, Index tile, Index width, Row& row) {
-  row.head(width).setZero();
-  const Index in = grad.cols();
-  for (Index i = r; i < grad.rows(); i += tile)
-    for (Index j0 = 0; j0 < in; j0 += tile) {
-      const Index w = std::min(tile, in - j0);
-      row.head(w) += grad.row(i).segment(j0, w).transpose();
-    }
-}
-}  // namespace detail
 
 template <class Scalar, GhnConfig Config = GhnConfig{}>
 class WeightDecoder {

@@ -10,6 +10,7 @@
 #include "nasrl/core/init.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/nn/activation.hpp"
+#include "nasrl/nn/gemm.hpp"
 #include "nasrl/nn/layer.hpp"
 
 namespace nasrl::nn {
@@ -107,7 +108,7 @@ class Dense {
     // The bias seeds the accumulating product: Eigen would zero the output before a GEMM anyway,
     // so the bias costs no extra pass over the output.
     w.output.colwise() = bias.value.col(0);
-    w.output.noalias() += weight.value * w.input;
+    add_product(w.output, weight.value, w.input);
     if constexpr (!std::is_same_v<Act, Identity>) w.output.array() = Act::apply(w.output.array());
   }
 
@@ -119,10 +120,10 @@ class Dense {
       w.pre_activation_grad.array() *= Act::derivative_from_output(w.output.array());
     const OutputBatch& dz = w.pre_activation_grad;
     const InputBatch& input = w.input;  // a const operand: the same product type as other layers'
-    weight.grad.noalias() += dz * input.transpose();
+    add_product_transposed_rhs(weight.grad, dz, input);
     bias.grad.col(0) += dz.rowwise().sum();
     w.input_grad.resize(input_size(), w.output.cols());
-    w.input_grad.noalias() = weight.value.transpose() * dz;
+    set_product_transposed_lhs(w.input_grad, weight.value, dz);
   }
 
   std::array<Workspace, 2> slots_;

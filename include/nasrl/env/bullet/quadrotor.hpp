@@ -200,18 +200,7 @@ class Quadrotor {
     core::require(orthogonality_error < 1e-6 && rotation.determinant() > 0.0,
                   "Quadrotor::set_state: rotation is not a proper rotation matrix (|R^T R - I| = ",
                   orthogonality_error, ", det = ", rotation.determinant(), ")");
-    btRigidBody& body = *physics_->body;
-    btTransform transform;
-    transform.setOrigin(detail::to_bt(position));
-    transform.setBasis(btMatrix3x3(rotation(0, 0), rotation(0, 1), rotation(0, 2), rotation(1, 0),
-                                   rotation(1, 1), rotation(1, 2), rotation(2, 0), rotation(2, 1),
-                                   rotation(2, 2)));
-    body.setCenterOfMassTransform(transform);
-    body.setLinearVelocity(detail::to_bt(velocity));
-    body.setAngularVelocity(detail::to_bt(rotation * body_angular_velocity));
-    body.clearForces();
-    physics_->world->getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(
-        body.getBroadphaseHandle(), physics_->dispatcher.get());
+    physics_->place(position, velocity, rotation, body_angular_velocity);
     on_floor_ = false;
     log_.mark_unreplayable();
   }
@@ -267,21 +256,11 @@ class Quadrotor {
     return action;
   }
 
-  [[nodiscard]] Eigen::Vector3d position() const {
-    return detail::from_bt(physics_->body->getCenterOfMassPosition());
-  }
-  [[nodiscard]] Eigen::Vector3d velocity() const {
-    return detail::from_bt(physics_->body->getLinearVelocity());
-  }
-  [[nodiscard]] Eigen::Matrix3d rotation() const {
-    const btMatrix3x3& basis = physics_->body->getCenterOfMassTransform().getBasis();
-    Eigen::Matrix3d R;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) R(r, c) = basis[r][c];
-    return R;
-  }
+  [[nodiscard]] Eigen::Vector3d position() const { return physics_->position(); }
+  [[nodiscard]] Eigen::Vector3d velocity() const { return physics_->velocity(); }
+  [[nodiscard]] Eigen::Matrix3d rotation() const { return physics_->rotation(); }  // body -> world
   [[nodiscard]] Eigen::Vector3d body_angular_velocity() const {
-    return rotation().transpose() * detail::from_bt(physics_->body->getAngularVelocity());
+    return physics_->body_angular_velocity();
   }
   [[nodiscard]] const Eigen::Vector3d& goal() const { return trajectory_.goal(); }
   [[nodiscard]] Scenario scenario() const { return trajectory_.scenario(); }
@@ -356,7 +335,7 @@ class Quadrotor {
     obs.segment<3>(0) = position() - trajectory_.goal();
     obs.segment<3>(3) = velocity();
     for (int r = 0; r < 3; ++r) obs.segment<3>(6 + 3 * r) = R.row(r).transpose();
-    obs.segment<3>(15) = R.transpose() * detail::from_bt(physics_->body->getAngularVelocity());
+    obs.segment<3>(15) = R.transpose() * physics_->world_angular_velocity();
     const QuadrotorSensorNoise& noise = airframe_.sensor_noise;
     if (noise.position > 0.0 || noise.velocity > 0.0 || noise.angular_velocity > 0.0)
       for (int k = 0; k < 3; ++k) {

@@ -133,6 +133,41 @@ struct QuadrotorPhysics {
 
   static constexpr int warm_up_substeps = 10;
 
+  [[nodiscard]] Eigen::Vector3d position() const {
+    return from_bt(body->getCenterOfMassPosition());
+  }
+  [[nodiscard]] Eigen::Vector3d velocity() const { return from_bt(body->getLinearVelocity()); }
+  [[nodiscard]] Eigen::Vector3d world_angular_velocity() const {
+    return from_bt(body->getAngularVelocity());
+  }
+  [[nodiscard]] Eigen::Matrix3d rotation() const {  // body -> world
+    const btMatrix3x3& basis = body->getCenterOfMassTransform().getBasis();
+    Eigen::Matrix3d R;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R(r, c) = basis[r][c];
+    return R;
+  }
+  [[nodiscard]] Eigen::Vector3d body_angular_velocity() const {
+    return rotation().transpose() * world_angular_velocity();
+  }
+
+  // Puts the body at exactly this state and forgets its forces and the floor pair's cached
+  // contacts, which belong to the old pose.
+  void place(const Eigen::Vector3d& position, const Eigen::Vector3d& velocity,
+             const Eigen::Matrix3d& rotation, const Eigen::Vector3d& body_angular_velocity) {
+    btTransform transform;
+    transform.setOrigin(to_bt(position));
+    transform.setBasis(btMatrix3x3(rotation(0, 0), rotation(0, 1), rotation(0, 2), rotation(1, 0),
+                                   rotation(1, 1), rotation(1, 2), rotation(2, 0), rotation(2, 1),
+                                   rotation(2, 2)));
+    body->setCenterOfMassTransform(transform);
+    body->setLinearVelocity(to_bt(velocity));
+    body->setAngularVelocity(to_bt(rotation * body_angular_velocity));
+    body->clearForces();
+    world->getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(
+        body->getBroadphaseHandle(), dispatcher.get());
+  }
+
   // Thrusts (N) at the motor positions along the body's z axis, and the propellers' yaw torque.
   void apply_motor_forces(const Eigen::Vector4d& thrusts, const QuadrotorDynamics& d) {
     const btMatrix3x3& basis = body->getCenterOfMassTransform().getBasis();

@@ -41,6 +41,39 @@ struct CellConfig {
   }
 };
 
+// The shared input handling of Cell and DiscreteCell (`cell` names the type in the errors):
+// forward(x) or forward(x0, x1) checked against the config and copied into the first states.
+template <class States, class Derived>
+void take_input(const CellConfig& config, States& states, const Eigen::MatrixBase<Derived>& x,
+                std::string_view cell) {
+  const std::string where = std::string(cell) + "::forward";
+  core::require(config.num_inputs == 1, where, ": the cell has ", config.num_inputs,
+                " inputs, expected forward(x0, x1)");
+  require_rows(x, config.width, where.c_str());
+  states[0] = x;
+}
+template <class States, class D0, class D1>
+void take_inputs(const CellConfig& config, States& states, const Eigen::MatrixBase<D0>& x0,
+                 const Eigen::MatrixBase<D1>& x1, std::string_view cell) {
+  const std::string where = std::string(cell) + "::forward";
+  core::require(config.num_inputs == 2, where, ": the cell has ", config.num_inputs,
+                " input, expected forward(x)");
+  require_rows(x0, config.width, (where + " (input 0)").c_str());
+  require_rows(x1, config.width, (where + " (input 1)").c_str());
+  core::require(x0.cols() == x1.cols(), where, ": inputs have ", x0.cols(), " and ", x1.cols(),
+                " columns, expected the same batch");
+  states[0] = x0;
+  states[1] = x1;
+}
+// backward(dy): dy must have the shape of the last forward output.
+template <class Derived>
+void require_output_gradient(const CellConfig& config, const Eigen::MatrixBase<Derived>& dy,
+                             Index batch, std::string_view cell) {
+  core::require(dy.rows() == config.width && dy.cols() == batch, cell, "::backward: gradient is ",
+                dy.rows(), "x", dy.cols(), ", expected ", config.width, "x", batch,
+                " (the shape of the last forward output)");
+}
+
 // Index of edge (from -> node) in a cell's edge list, nodes in order, sources ascending.
 [[nodiscard]] constexpr Index edge_index(Index num_inputs, Index node, Index from) {
   return node * num_inputs + node * (node - 1) / 2 + from;
@@ -92,23 +125,13 @@ class Cell {
   // One-input form (num_inputs == 1).
   template <class Derived>
   const Batch<S>& forward(const Eigen::MatrixBase<Derived>& x) {
-    core::require(config_.num_inputs == 1, "Cell::forward: the cell has ", config_.num_inputs,
-                  " inputs, expected forward(x0, x1)");
-    require_rows(x, config_.width, "Cell::forward");
-    states_[0] = x;
+    take_input(config_, states_, x, "Cell");
     return run_forward(x.cols());
   }
   // Two-input form (num_inputs == 2).
   template <class D0, class D1>
   const Batch<S>& forward(const Eigen::MatrixBase<D0>& x0, const Eigen::MatrixBase<D1>& x1) {
-    core::require(config_.num_inputs == 2, "Cell::forward: the cell has ", config_.num_inputs,
-                  " input, expected forward(x)");
-    require_rows(x0, config_.width, "Cell::forward (input 0)");
-    require_rows(x1, config_.width, "Cell::forward (input 1)");
-    core::require(x0.cols() == x1.cols(), "Cell::forward: inputs have ", x0.cols(), " and ",
-                  x1.cols(), " columns, expected the same batch");
-    states_[0] = x0;
-    states_[1] = x1;
+    take_inputs(config_, states_, x0, x1, "Cell");
     return run_forward(x0.cols());
   }
 
@@ -116,9 +139,7 @@ class Cell {
   template <class Derived>
   const Batch<S>& backward(const Eigen::MatrixBase<Derived>& dy) {
     const Index batch = output_.cols();
-    core::require(dy.rows() == config_.width && dy.cols() == batch, "Cell::backward: gradient is ",
-                  dy.rows(), "x", dy.cols(), ", expected ", config_.width, "x", batch,
-                  " (the shape of the last forward output)");
+    require_output_gradient(config_, dy, batch, "Cell");
     const Index inputs = config_.num_inputs;
     for (Index s = 0; s < inputs + I; ++s) state_grads_[s].setZero(config_.width, batch);
     switch (config_.output) {
