@@ -3,7 +3,8 @@
 // program built with NASRL_USE_BLAS (link nasrl::blas) — through the BLAS library's sgemm/dgemm
 // when the product has at least NASRL_BLAS_MIN_MULTIPLY_ADDS multiply-adds. Eigen's own kernels win
 // for the small products a policy runs per step; a tuned BLAS wins for the wide layers of large
-// architectures on CPUs where Eigen's blocking is weaker (benchmarks/README, "BLAS backend").
+// architectures on CPUs where Eigen's blocking is weaker (measured in benchmarks/README, "Big
+// layers without AVX-512, and the BLAS backend").
 // Define NASRL_USE_BLAS in every translation unit of a program or in none: the layers' inline
 // code differs. Run the BLAS single-threaded (OPENBLAS_NUM_THREADS=1): nasrl parallelises
 // above it.
@@ -28,7 +29,7 @@ namespace nasrl::nn {
 
 #ifdef NASRL_USE_BLAS
 #ifndef NASRL_BLAS_MIN_MULTIPLY_ADDS
-#define NASRL_BLAS_MIN_MULTIPLY_ADDS 4194304
+#define NASRL_BLAS_MIN_MULTIPLY_ADDS 16777216
 #endif
 inline constexpr Index blas_min_multiply_adds = NASRL_BLAS_MIN_MULTIPLY_ADDS;
 
