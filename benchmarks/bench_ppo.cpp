@@ -206,6 +206,7 @@ void BM_HyperPpoQuadrotor(benchmark::State& state) {
   });
 }
 BENCHMARK_TEMPLATE(BM_HyperPpoQuadrotor, 128)->Apply(quadrotor_args);
+BENCHMARK_TEMPLATE(BM_HyperPpoQuadrotor, 64)->Apply(quadrotor_args);
 BENCHMARK_TEMPLATE(BM_HyperPpoQuadrotor, 32)->Apply(quadrotor_args);
 }  // namespace
 

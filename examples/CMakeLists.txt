@@ -72,14 +72,17 @@ if(NASRL_BUILD_TESTS AND TARGET export_policy)
                        PASS_REGULAR_EXPRESSION "export_policy: .*no_such_policy.ckpt")
 endif()
 
-# sparse_walker: a study stopped by a signal continues bitwise where it stopped.
-if(NASRL_BUILD_TESTS AND TARGET sparse_walker)
-  add_test(NAME sparse_walker_resumes
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sparse_walker/test_resume.sh
-                   $<TARGET_FILE:sparse_walker> ${CMAKE_CURRENT_BINARY_DIR}/sparse_walker_resume)
-  set_tests_properties(sparse_walker_resumes PROPERTIES
-                       PASS_REGULAR_EXPRESSION "resumed run equals the uninterrupted one")
-endif()
+# sparse_walker and darts_walker: a study stopped by a signal (or killed) continues bitwise
+# where it stopped (<example>/test_resume.sh).
+foreach(study sparse_walker darts_walker)
+  if(NASRL_BUILD_TESTS AND TARGET ${study})
+    add_test(NAME ${study}_resumes
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${study}/test_resume.sh
+                     $<TARGET_FILE:${study}> ${CMAKE_CURRENT_BINARY_DIR}/${study}_resume)
+    set_tests_properties(${study}_resumes PROPERTIES
+                         PASS_REGULAR_EXPRESSION "equals the uninterrupted one")
+  endif()
+endforeach()
 
 # darts_walker: a finished method of a seed is not run again when the study is started again.
 if(NASRL_BUILD_TESTS AND TARGET darts_walker)

@@ -10,7 +10,11 @@
 // learning_curves.png, alpha_weights.png (first seed) and cell.dot (first seed). Per seed:
 // <method>_train.csv (trainer log), alpha_weights.csv, cell.txt/cell.dot, random_candidates.csv,
 // <method>.json. A method whose results are written (<method>.json; darts: with its retraining)
-// is skipped, so a stopped study continues with the method it was in (which starts over).
+// is skipped. Every training phase (supernet search, each retraining, the MLP) checkpoints
+// beside its CSV (<phase>_train.ckpt, every --checkpoint-every iterations and on Ctrl-C /
+// SIGTERM, which stop the study after the current iteration); the same command resumes the
+// phase from there, bitwise as if it had not stopped, and the random search from its last
+// finished candidate (random_candidates.csv), so a study longer than one sitting continues.
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -31,6 +35,7 @@
 
 #include "../common/output_files.hpp"
 #include "../common/ppo_cli.hpp"
+#include "../common/stop_on_signal.hpp"
 #include "nasrl/env/bullet/walker.hpp"
 #include "nasrl/nn/darts/arch_log.hpp"
 #include "nasrl/nn/darts/policy.hpp"
@@ -121,21 +126,66 @@ struct Outcome {
   Index params = 0;
 };
 
-// PPO on the walker with `policy` from scratch (environments seeded from config.seed);
-// on_iteration sees the trainer after each iteration. Returns the trained policy too.
-template <class Policy, class OnIteration>
+// Training seconds of the iterations a CSV log holds: each row's samples over its rate.
+double logged_training_seconds(const fs::path& csv, long samples_per_iteration) {
+  std::ifstream in(csv);
+  std::string line;
+  double seconds = 0;
+  for (bool header = true; std::getline(in, line); header = false) {
+    if (header || line.empty()) continue;
+    const std::size_t rate = line.find(',', line.find(',') + 1) + 1;
+    seconds += static_cast<double>(samples_per_iteration) / std::stod(line.substr(rate));
+  }
+  return seconds;
+}
+
+// What a phase of training needs beside its policy: where it logs, how it stops.
+struct Phase {
+  fs::path csv;              // the trainer's log; the checkpoint sits beside it (.ckpt)
+  bool checkpointed = true;  // false: short runs (random-search candidates) start over
+  const nasrl_examples::StopOnSignal& stop;
+};
+
+fs::path checkpoint_of(const fs::path& csv) {
+  return fs::path(csv).replace_extension(".ckpt");
+}
+
+// PPO on the walker with `policy` from scratch (environments seeded from config.seed), resumed
+// from the phase's checkpoint when an earlier sitting left one; on_resume(trainer) sees the
+// trainer after that load, on_iteration(trainer, stats) after each iteration. Returns the
+// trained policy too; seconds include the earlier sittings' iterations (from the CSV log).
+template <class Policy, class OnIteration, class OnResume>
 Outcome train(Policy& policy, const std::string& name, rl::PpoConfig config, long steps,
-              const fs::path& csv, int eval_episodes, std::uint64_t trainer_seed,
-              OnIteration&& on_iteration) {
-  config.csv_log = csv.string();
-  config.checkpoint.clear();
+              const Phase& phase, int eval_episodes, std::uint64_t trainer_seed,
+              OnIteration&& on_iteration, OnResume&& on_resume) {
+  config.csv_log = phase.csv.string();
+  config.checkpoint = phase.checkpointed ? checkpoint_of(phase.csv).string() : std::string();
   env::VecEnv<Walker> envs(config.num_envs, config.seed, config.env_threads);
   rl::Ppo<Walker, float, Policy> trainer(config, std::move(policy), envs, core::Rng(trainer_seed),
                                          name);
+  double earlier_seconds = 0;
+  if (!config.checkpoint.empty() && fs::exists(config.checkpoint)) {
+    trainer.load_checkpoint(config.checkpoint);
+    nasrl_examples::keep_rows_up_to(phase.csv, trainer.iteration());
+    earlier_seconds = logged_training_seconds(phase.csv, config.samples_per_iteration());
+    on_resume(trainer);
+    std::cerr << "darts_walker: " << name << " resumed from " << config.checkpoint << " at "
+              << trainer.env_steps() << " env steps\n";
+  }
   const auto start = std::chrono::steady_clock::now();
-  trainer.train(steps, [&](const rl::IterationStats& stats) { on_iteration(trainer, stats); });
+  trainer.train(steps, [&](const rl::IterationStats& stats) {
+    on_iteration(trainer, stats);
+    phase.stop.poll(trainer);
+  });
+  if (!phase.checkpointed && core::StopSignals::stop_requested())
+    throw nasrl_examples::StoppedBySignal{"darts_walker: stopped by signal " +
+                                          std::to_string(core::StopSignals::received_signal()) +
+                                          " during a " + name +
+                                          " (run the same command to continue; this run starts "
+                                          "over)"};
+  phase.stop.finish(trainer, "darts_walker", "run the same command to continue");
   Outcome outcome;
-  outcome.seconds = seconds_since(start);
+  outcome.seconds = earlier_seconds + seconds_since(start);
   outcome.train_return = trainer.last_stats().mean_episode_return;
   outcome.env_steps = trainer.env_steps();
   policy = trainer.actor().policy(0);
@@ -146,6 +196,7 @@ Outcome train(Policy& policy, const std::string& name, rl::PpoConfig config, lon
 }
 
 auto no_callback = [](auto&, const rl::IterationStats&) {};
+auto no_resume = [](auto&) {};
 
 nlohmann::json to_json(const std::string& method, const Outcome& o, const std::string& arch) {
   return {{"method", method},
@@ -184,7 +235,7 @@ std::string edges_text(const darts::NetworkEdges& cells, Index num_inputs) {
 
 // (1)-(3): supernet search with α logged every iteration, δ(α), retraining of the cell.
 void run_darts(const Options& options, const rl::PpoConfig& config, std::uint64_t seed,
-               const fs::path& dir) {
+               const fs::path& dir, const nasrl_examples::StopOnSignal& stop) {
   core::Rng rng(seed);
   core::Rng init = rng.split(1);
   auto supernet = darts::make_supernet_policy<float, cell_nodes, OpSet>(supernet_config(options),
@@ -192,15 +243,21 @@ void run_darts(const Options& options, const rl::PpoConfig& config, std::uint64_
   const double alpha_lr =
       options.alpha_learning_rate > 0 ? options.alpha_learning_rate : config.learning_rate;
   darts::set_arch_learning_rate_scale(supernet, alpha_lr / config.learning_rate);
-  darts::ArchWeightLog alpha_log(dir / "alpha_weights.csv");
-  alpha_log.write(0, 0, supernet);
+  const fs::path search_csv = dir / "darts_search_train.csv";
+  std::optional<darts::ArchWeightLog> alpha_log;
+  if (!fs::exists(checkpoint_of(search_csv))) {  // else continued from the checkpoint's iteration
+    alpha_log.emplace(dir / "alpha_weights.csv");
+    alpha_log->write(0, 0, supernet);
+  }
   std::cerr << "[seed " << seed << "] darts: supernet search, " << options.search_steps
             << " steps\n";
-  const Outcome search =
-      train(supernet, "supernet", config, options.search_steps, dir / "darts_search_train.csv",
-            options.eval_episodes, seed + 100, [&](auto& trainer, const rl::IterationStats& stats) {
-              alpha_log.write(stats.iteration, stats.env_steps, trainer.actor().policy(0));
-            });
+  const Outcome search = train(
+      supernet, "supernet", config, options.search_steps, {search_csv, true, stop},
+      options.eval_episodes, seed + 100,
+      [&](auto& trainer, const rl::IterationStats& stats) {
+        alpha_log->write(stats.iteration, stats.env_steps, trainer.actor().policy(0));
+      },
+      [&](auto& trainer) { alpha_log.emplace(dir / "alpha_weights.csv", trainer.iteration()); });
   // Written now so that the random search of this seed (its budget) can start in parallel.
   write_json(dir / "darts.json", {{"search", to_json("darts supernet", search, "supernet")}});
   core::Rng discretize_rng = rng.split(2);
@@ -210,19 +267,55 @@ void run_darts(const Options& options, const rl::PpoConfig& config, std::uint64_
   std::cerr << "[seed " << seed << "] darts: discrete cell\n" << cell.torso().to_string();
   std::cerr << "[seed " << seed << "] darts: retraining the cell, " << options.retrain_steps
             << " steps\n";
-  const Outcome retrain =
-      train(cell, "darts cell", config, options.retrain_steps, dir / "darts_retrain_train.csv",
-            options.eval_episodes, seed + 200, no_callback);
+  const Outcome retrain = train(cell, "darts cell", config, options.retrain_steps,
+                                {dir / "darts_retrain_train.csv", true, stop},
+                                options.eval_episodes, seed + 200, no_callback, no_resume);
   std::string arch = cell.torso().to_string();
   std::replace(arch.begin(), arch.end(), '\n', ';');
   write_json(dir / "darts.json", {{"search", to_json("darts supernet", search, "supernet")},
                                   {"retrain", to_json("darts cell", retrain, arch)}});
 }
 
+// The random search of an earlier sitting: its finished candidates, the best of them (the first
+// of equal training returns) and the search's wall-clock when the last one ended.
+struct RandomSearchSoFar {
+  int count = 0;
+  int best_index = -1;
+  double best_return = -INFINITY;
+  double elapsed = 0;
+};
+
+RandomSearchSoFar read_candidates(const fs::path& csv) {
+  RandomSearchSoFar so_far;
+  std::ifstream in(csv);
+  std::string line;
+  for (bool header = true; std::getline(in, line); header = false) {
+    if (header) {
+      if (line.find("elapsed_seconds") == std::string::npos) return so_far;  // an older layout
+      continue;
+    }
+    std::vector<std::string> fields;
+    std::stringstream row(line);
+    for (std::string field; fields.size() < 5 && std::getline(row, field, ',');)
+      fields.push_back(field);
+    core::require(fields.size() == 5 && std::stoi(fields[0]) == so_far.count, "darts_walker: '",
+                  csv.string(), "' row ", so_far.count + 1, " is '", line, "', expected candidate ",
+                  so_far.count);
+    const double train_return = std::stod(fields[2]);
+    if (so_far.best_index < 0 || train_return > so_far.best_return) {
+      so_far.best_index = so_far.count;
+      so_far.best_return = train_return;
+    }
+    so_far.elapsed = std::stod(fields[4]);
+    ++so_far.count;
+  }
+  return so_far;
+}
+
 // (b): random discrete cells, each trained candidate_steps, until the supernet's search
 // wall-clock is spent; the best (by training return) is retrained from scratch.
 void run_random(const Options& options, const rl::PpoConfig& config, std::uint64_t seed,
-                const fs::path& dir) {
+                const fs::path& dir, const nasrl_examples::StopOnSignal& stop) {
   const fs::path darts_json = dir / "darts.json";
   core::require(fs::exists(darts_json), "darts_walker: random search of seed ", seed, " needs '",
                 darts_json.string(),
@@ -230,46 +323,58 @@ void run_random(const Options& options, const rl::PpoConfig& config, std::uint64
   const double budget =
       nlohmann::json::parse(std::ifstream(darts_json))["search"]["seconds"].get<double>();
   core::Rng rng = core::Rng(seed).split(3);
+  // Candidate `index`'s cell: its draw decides the edges, then the initial weights.
+  const auto draw_edges = [&](int index, core::Rng& draw) {
+    draw = rng.split(std::uint64_t(index));
+    return darts::random_network_edges<OpSet>(supernet_config(options), cell_nodes, options.keep,
+                                              draw);
+  };
+  const fs::path candidates_csv = dir / "random_candidates.csv";
+  const RandomSearchSoFar so_far = read_candidates(candidates_csv);
+  int count = so_far.count;
+  int best_index = so_far.best_index;
+  double best_return = so_far.best_return;
+  if (count > 0)
+    std::cerr << "[seed " << seed << "] random: continuing after " << count << " candidates ("
+              << so_far.elapsed << " of " << budget << " s)\n";
+  std::ofstream candidates(candidates_csv, count > 0 ? std::ios::app : std::ios::trunc);
+  if (count == 0) candidates << "candidate,params,train_return,seconds,elapsed_seconds,cell\n";
   const auto start = std::chrono::steady_clock::now();
-  std::ofstream candidates(dir / "random_candidates.csv");
-  candidates << "candidate,params,train_return,seconds,cell\n";
-  std::optional<darts::NetworkEdges> best;
-  double best_return = -INFINITY;
-  int count = 0;
+  const auto elapsed = [&] { return so_far.elapsed + seconds_since(start); };
   for (;;) {
-    const double elapsed = seconds_since(start);
     // Start another candidate only if it is expected to end within the budget.
-    if (count > 0 && elapsed + elapsed / count > budget) break;
-    core::Rng draw = rng.split(std::uint64_t(count));
-    const auto edges = darts::random_network_edges<OpSet>(supernet_config(options), cell_nodes,
-                                                          options.keep, draw);
+    if (count > 0 && elapsed() + elapsed() / count > budget) break;
+    core::Rng draw(0);
+    const auto edges = draw_edges(count, draw);
     auto policy = darts::discrete_policy<float, OpSet>(supernet_config(options), edges,
                                                        Walker::act_dim, draw);
-    const Outcome outcome =
-        train(policy, "random cell", config, options.candidate_steps,
-              dir / "random_candidate_train.csv", 1, seed + 300 + count, no_callback);
+    const Outcome outcome = train(policy, "random cell", config, options.candidate_steps,
+                                  {dir / "random_candidate_train.csv", false, stop}, 1,
+                                  seed + 300 + count, no_callback, no_resume);
     candidates << count << ',' << outcome.params << ',' << outcome.train_return << ','
-               << outcome.seconds << ",\"" << edges_text(edges, options.num_inputs) << "\"\n";
+               << outcome.seconds << ',' << elapsed() << ",\""
+               << edges_text(edges, options.num_inputs) << "\"\n";
     candidates.flush();
     std::cerr << "[seed " << seed << "] random: candidate " << count << " training return "
-              << outcome.train_return << " (" << seconds_since(start) << " of " << budget
-              << " s)\n";
-    if (!best || outcome.train_return > best_return) {
-      best = edges;
+              << outcome.train_return << " (" << elapsed() << " of " << budget << " s)\n";
+    if (best_index < 0 || outcome.train_return > best_return) {
+      best_index = count;
       best_return = outcome.train_return;
     }
     ++count;
   }
-  const double search_seconds = seconds_since(start);
+  const double search_seconds = elapsed();
+  core::Rng best_draw(0);
+  const std::optional<darts::NetworkEdges> best = draw_edges(best_index, best_draw);
   core::Rng retrain_rng = rng.split(1'000'000);
   auto cell = darts::discrete_policy<float, OpSet>(supernet_config(options), *best, Walker::act_dim,
                                                    retrain_rng);
   std::ofstream(dir / "random_cell.txt") << cell.torso().to_string();
   std::cerr << "[seed " << seed << "] random: retraining the best of " << count << " candidates, "
             << options.retrain_steps << " steps\n";
-  const Outcome retrain =
-      train(cell, "random cell", config, options.retrain_steps, dir / "random_retrain_train.csv",
-            options.eval_episodes, seed + 200, no_callback);
+  const Outcome retrain = train(cell, "random cell", config, options.retrain_steps,
+                                {dir / "random_retrain_train.csv", true, stop},
+                                options.eval_episodes, seed + 200, no_callback, no_resume);
   write_json(
       dir / "random.json",
       {{"retrain", to_json("random search cell", retrain, edges_text(*best, options.num_inputs))},
@@ -280,7 +385,7 @@ void run_random(const Options& options, const rl::PpoConfig& config, std::uint64
 }
 
 void run_mlp(const Options& options, const rl::PpoConfig& config, std::uint64_t seed,
-             const fs::path& dir) {
+             const fs::path& dir, const nasrl_examples::StopOnSignal& stop) {
   core::Rng init = core::Rng(seed).split(4);
   const std::vector<Index> hidden(config.policy_hidden.begin(), config.policy_hidden.end());
   MlpPolicy mlp(Walker::obs_dim, hidden, Walker::act_dim);
@@ -288,8 +393,9 @@ void run_mlp(const Options& options, const rl::PpoConfig& config, std::uint64_t 
   std::string arch;
   for (Index w : hidden) arch += (arch.empty() ? "" : "-") + std::to_string(w);
   std::cerr << "[seed " << seed << "] mlp " << arch << ", " << options.retrain_steps << " steps\n";
-  const Outcome outcome = train(mlp, "mlp", config, options.retrain_steps, dir / "mlp_train.csv",
-                                options.eval_episodes, seed + 200, no_callback);
+  const Outcome outcome =
+      train(mlp, "mlp", config, options.retrain_steps, {dir / "mlp_train.csv", true, stop},
+            options.eval_episodes, seed + 200, no_callback, no_resume);
   write_json(dir / "mlp.json", {{"retrain", to_json("mlp " + arch, outcome, arch)}});
 }
 
@@ -498,6 +604,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
+    const nasrl_examples::StopOnSignal stop(true);
     const fs::path out = options.out;
     fs::create_directories(out);
     if (!options.summarize) {
@@ -514,13 +621,16 @@ int main(int argc, char** argv) {
             std::cerr << "darts_walker: " << method << " of seed " << seed << " is done, skipped\n";
             continue;
           }
-          if (method == "darts") run_darts(options, config, seed, dir);
-          if (method == "random") run_random(options, config, seed, dir);
-          if (method == "mlp") run_mlp(options, config, seed, dir);
+          if (method == "darts") run_darts(options, config, seed, dir, stop);
+          if (method == "random") run_random(options, config, seed, dir, stop);
+          if (method == "mlp") run_mlp(options, config, seed, dir, stop);
         }
       }
     }
     summarize(options, out);
+  } catch (const nasrl_examples::StoppedBySignal& stopped) {
+    std::cerr << stopped.message << "\n";
+    return 0;
   } catch (const std::exception& error) {
     std::cerr << "darts_walker: " << error.what() << "\n";
     return 1;

@@ -219,10 +219,8 @@ class Trainer {
     last_stats_.iteration = s.iteration;
     last_stats_.env_steps = s.env_steps;
     last_stats_.learning_rate = s.adam.learning_rate();
-    const auto episodes = static_cast<double>(s.recent_episodes.size());
-    if (episodes == 0) return;
-    last_stats_.mean_episode_return = s.recent_episodes.return_sum() / episodes;
-    last_stats_.mean_episode_length = s.recent_episodes.length_sum() / episodes;
+    set_window_means(last_stats_, static_cast<double>(s.recent_episodes.size()),
+                     s.recent_episodes.return_sum(), s.recent_episodes.length_sum());
   }
 
   // Means over the last 100 episodes of each rank, pooled over ranks.
@@ -234,9 +232,15 @@ class Trainer {
     if (s.distributed()) s.communicate([&](core::Communicator& comm) { comm.allreduce_sum(sums); });
     s.episodes_this_iteration = 0;
     stats.episodes = static_cast<long>(sums[0]);
-    if (sums[1] == 0) return;
-    stats.mean_episode_return = sums[2] / sums[1];
-    stats.mean_episode_length = sums[3] / sums[1];
+    set_window_means(stats, sums[1], sums[2], sums[3]);
+  }
+
+  // The episode window's means from its sums; an empty window leaves them as they are.
+  static void set_window_means(IterationStats& stats, double episodes, double return_sum,
+                               double length_sum) {
+    if (episodes == 0) return;
+    stats.mean_episode_return = return_sum / episodes;
+    stats.mean_episode_length = length_sum / episodes;
   }
 
   // The run's side effects, on rank 0 only: progress line, CSV row, checkpoint.

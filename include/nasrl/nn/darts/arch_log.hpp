@@ -2,6 +2,7 @@
 // ArchWeightLog: α's softmax weights per cell, edge and op, one CSV row per training iteration
 // (docs/design.md §7 "a CSV per edge/op"). Call write() from the PPO trainer's iteration callback.
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -18,6 +19,30 @@ class ArchWeightLog {
   explicit ArchWeightLog(const std::filesystem::path& path)
       : path_(path.string()), out_(path, std::ios::trunc) {
     core::require(static_cast<bool>(out_), "ArchWeightLog: cannot open '", path_, "' for writing");
+  }
+
+  // Continues the log of a run resumed from its checkpoint at `last_iteration`: keeps the header
+  // and the rows up to that iteration, then appends (a missing file starts a new log).
+  ArchWeightLog(const std::filesystem::path& path, long last_iteration) : path_(path.string()) {
+    std::string kept;
+    {
+      std::ifstream in(path);
+      std::string line;
+      for (bool header = true; std::getline(in, line); header = false) {
+        if (header) {
+          const auto commas = std::count(line.begin(), line.end(), ',');
+          if (commas < 2) break;  // not a log's header: start a new log
+          columns_ = static_cast<std::size_t>(commas - 1);
+          kept = line + '\n';
+        } else if (!line.empty() && std::stol(line.substr(0, line.find(','))) <= last_iteration) {
+          kept += line + '\n';
+        }
+      }
+    }
+    out_.open(path, std::ios::trunc);
+    core::require(static_cast<bool>(out_), "ArchWeightLog: cannot open '", path_, "' for writing");
+    out_ << kept;
+    out_.flush();
   }
 
   // Columns: iteration, env_steps, then ArchWeight::column_name() of every weight, e.g.
