@@ -365,9 +365,9 @@ void run_random(const Options& options, const rl::PpoConfig& config, std::uint64
   }
   const double search_seconds = elapsed();
   core::Rng best_draw(0);
-  const std::optional<darts::NetworkEdges> best = draw_edges(best_index, best_draw);
+  const darts::NetworkEdges best = draw_edges(best_index, best_draw);
   core::Rng retrain_rng = rng.split(1'000'000);
-  auto cell = darts::discrete_policy<float, OpSet>(supernet_config(options), *best, Walker::act_dim,
+  auto cell = darts::discrete_policy<float, OpSet>(supernet_config(options), best, Walker::act_dim,
                                                    retrain_rng);
   std::ofstream(dir / "random_cell.txt") << cell.torso().to_string();
   std::cerr << "[seed " << seed << "] random: retraining the best of " << count << " candidates, "
@@ -377,7 +377,7 @@ void run_random(const Options& options, const rl::PpoConfig& config, std::uint64
                                 options.eval_episodes, seed + 200, no_callback, no_resume);
   write_json(
       dir / "random.json",
-      {{"retrain", to_json("random search cell", retrain, edges_text(*best, options.num_inputs))},
+      {{"retrain", to_json("random search cell", retrain, edges_text(best, options.num_inputs))},
        {"search_seconds", search_seconds},
        {"candidate_steps", options.candidate_steps},
        {"budget_seconds", budget},
