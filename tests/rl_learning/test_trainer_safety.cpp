@@ -151,6 +151,27 @@ TEST_CASE("trainer writes a CSV log with one row per iteration", "[trainer]") {
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("an iteration's checkpoint is written after its callback", "[trainer][resume]") {
+  // What the callback logs for an iteration (e.g. DARTS' α rows) must be on disk before a
+  // checkpoint that a run killed a moment later resumes from.
+  const auto dir = temp_dir("callback_order");
+  rl::PpoConfig config = small_config();
+  config.checkpoint = (dir / "run.ckpt").string();
+  config.checkpoint_every = 1;
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 3, 1);
+  rl::Ppo<env::Pendulum> ppo(config, envs, core::Rng{1});
+  std::vector<long> saved_during_callback;
+  ppo.train(3 * 128, [&](const rl::IterationStats&) {
+    saved_during_callback.push_back(
+        std::filesystem::exists(config.checkpoint)
+            ? core::CheckpointReader(config.checkpoint).read_int("trainer/iteration")
+            : 0);
+  });
+  REQUIRE(saved_during_callback == std::vector<long>{0, 1, 2});
+  REQUIRE(core::CheckpointReader(config.checkpoint).read_int("trainer/iteration") == 3);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("an interrupted and resumed run ends with exactly the uninterrupted parameters",
           "[trainer][resume]") {
   const auto dir = temp_dir("resume");

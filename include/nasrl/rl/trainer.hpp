@@ -96,6 +96,9 @@ class Trainer {
       last_stats_ = stats;
       report(stats);
       if (callback) callback(stats);
+      // After the callback, so that what it logs for this iteration is on disk before a
+      // checkpoint that a resumed run continues from.
+      save_checkpoint_if_due();
     }
   }
 
@@ -243,12 +246,17 @@ class Trainer {
     stats.mean_episode_length = length_sum / episodes;
   }
 
-  // The run's side effects, on rank 0 only: progress line, CSV row, checkpoint.
+  // The run's side effects, on rank 0 only: progress line and CSV row, then (after the
+  // callback) the checkpoint.
   void report(const IterationStats& stats) {
     const State& s = state_;
     if (s.comm != nullptr && !s.comm->is_root()) return;
     if (s.config.progress) print_progress(stats, s.total_iterations);
     if (!s.config.csv_log.empty()) csv_log_.append(s.config.csv_log, stats);
+  }
+  void save_checkpoint_if_due() {
+    const State& s = state_;
+    if (s.comm != nullptr && !s.comm->is_root()) return;
     if (!s.config.checkpoint.empty() &&
         (s.iteration % s.config.checkpoint_every == 0 || s.iteration == s.total_iterations))
       save_checkpoint(s.config.checkpoint);
