@@ -57,6 +57,55 @@ TEST_CASE("Adam matches a hand-computed two-step update", "[adam]") {
   REQUIRE(adam.steps() == 2);
 }
 
+TEST_CASE("Adam keeps each parameter's moments, also across steps that leave it out", "[adam]") {
+  // A parameter stepped only every other time (VSD's log-std of an architecture not sampled)
+  // continues from its own moments, not from zero and not from another parameter's.
+  OneParam often, sometimes;
+  Adam adam{AdamConfig{.learning_rate = 0.1}};
+  REQUIRE(adam.find_moments(often.p) == nullptr);
+  often.p.grad(0, 0) = 1.0;
+  sometimes.p.grad(0, 0) = -2.0;
+  adam.step(often, sometimes);
+  adam.step(often);
+  adam.step(often, sometimes);
+  REQUIRE(adam.find_moments(often.p)->m(0, 0) == Approx(0.1 * (1 + 0.9 + 0.81)).epsilon(1e-12));
+  REQUIRE(adam.find_moments(sometimes.p)->m(0, 0) == Approx(-0.2 * (1 + 0.9)).epsilon(1e-12));
+  REQUIRE(adam.find_moments(sometimes.p)->v(0, 0) ==
+          Approx(4 * 0.001 * (1 + 0.999)).epsilon(1e-12));
+}
+
+TEST_CASE("Adam refuses a parameter whose shape changed under its moments", "[adam]") {
+  OneParam model;
+  Adam adam;
+  adam.step(model);
+  model.p.resize(3, 1);
+  REQUIRE_THROWS_WITH(adam.step(model), Catch::Contains("is 3x1 but its moments are 1x1"));
+  adam.clear_moments();
+  adam.step(model);
+  REQUIRE(adam.find_moments(model.p)->m.rows() == 3);
+}
+
+TEST_CASE("Adam on a pool steps bitwise as on the calling thread", "[adam]") {
+  auto fill = [](LongParams& model, int step) {
+    for (auto* param : {&model.p, &model.q})
+      for (nasrl::Index i = 0; i < param->size(); ++i)
+        param->grad(i) = std::sin(0.001f * static_cast<float>(i + 7 * step));
+  };
+  LongParams serial_model, pooled_model;
+  Adam serial{AdamConfig{.learning_rate = 0.01}}, pooled{AdamConfig{.learning_rate = 0.01}};
+  nasrl::core::ThreadPool pool(2);
+  for (int step = 0; step < 3; ++step) {
+    fill(serial_model, step);
+    fill(pooled_model, step);
+    serial.step_and_zero_grad(serial_model);
+    pooled.step_and_zero_grad(pool, pooled_model);
+  }
+  REQUIRE(pooled_model.p.value == serial_model.p.value);
+  REQUIRE(pooled_model.q.value == serial_model.q.value);
+  REQUIRE(pooled.find_moments(pooled_model.p)->v == serial.find_moments(serial_model.p)->v);
+  REQUIRE(pooled_model.p.grad.isZero(0));
+}
+
 TEST_CASE("decoupled weight decay shrinks parameters with zero gradient", "[adam]") {
   TwoParams model;
   model.a.value << 2.0, -2.0;

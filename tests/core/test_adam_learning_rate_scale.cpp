@@ -32,14 +32,14 @@ void fill(Model& model, nasrl::core::Rng& rng, bool values) {
   });
 }
 
-void require_equal(Model& a, Model& b) {
+void require_equal(Model& a, const Adam& adam_a, Model& b, const Adam& adam_b) {
   REQUIRE(a.small.value == b.small.value);
   REQUIRE(a.large.value == b.large.value);
-  REQUIRE(a.small.adam_m == b.small.adam_m);
-  REQUIRE(a.large.adam_v == b.large.adam_v);
+  REQUIRE(adam_a.find_moments(a.small)->m == adam_b.find_moments(b.small)->m);
+  REQUIRE(adam_a.find_moments(a.large)->v == adam_b.find_moments(b.large)->v);
 }
 
-enum class Path { step, step_and_zero_grad, pooled, step_param };
+enum class Path { step, step_and_zero_grad, pooled };
 
 // Trains `scaled` (lr, every param's scale s) and `reference` (lr * s, scale 1) on the same
 // gradients through one of Adam's code paths.
@@ -73,16 +73,8 @@ void run(Path path, double scale, double weight_decay) {
         scaled_adam.step_and_zero_grad(pool, scaled);
         reference_adam.step_and_zero_grad(pool, reference);
         break;
-      case Path::step_param:
-        scaled_adam.set_steps(scaled_adam.steps() + 1);
-        reference_adam.set_steps(reference_adam.steps() + 1);
-        scaled_adam.step_param(scaled.small);
-        scaled_adam.step_param(scaled.large);
-        reference_adam.step_param(reference.small);
-        reference_adam.step_param(reference.large);
-        break;
     }
-    require_equal(scaled, reference);
+    require_equal(scaled, scaled_adam, reference, reference_adam);
   }
 }
 }  // namespace
@@ -100,9 +92,6 @@ TEST_CASE("a parameter with learning_rate_scale s moves exactly as with learning
   }
   SECTION("thread-pooled step_and_zero_grad") {
     run(Path::pooled, scale, weight_decay);
-  }
-  SECTION("step_param") {
-    run(Path::step_param, scale, weight_decay);
   }
 }
 

@@ -192,6 +192,16 @@ TEST_CASE("a checkpoint whose sizes lie is refused before anything is allocated"
   require_refused(PayloadBuilder{}.record("", 3, 1, 1, 8, 8), "record name of 0 bytes");
 }
 
+TEST_CASE("a version 1 checkpoint is refused naming both versions and what changed",
+          "[checkpoint]") {
+  auto image = PayloadBuilder{}.record("n", 3, 1, 1, 8, 8).image();
+  const std::uint32_t old_version = 1;
+  std::memcpy(image.data() + 8, &old_version, 4);
+  REQUIRE_THROWS_WITH(nasrl::core::CheckpointReader(image, "old.ckpt"),
+                      Catch::Contains("checkpoint 'old.ckpt': format version 1, expected 2") &&
+                          Catch::Contains("Adam moments"));
+}
+
 TEST_CASE("a checkpoint with a record name twice is refused", "[checkpoint]") {
   require_refused(PayloadBuilder{}.record("n", 3, 1, 1, 8, 8).record("n", 3, 1, 1, 8, 8),
                   "record 'n' appears twice");

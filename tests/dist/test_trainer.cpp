@@ -22,25 +22,32 @@ rl::PpoConfig small_config() {
   return config;
 }
 
-// The bytes of every parameter value (and Adam moment) of a model.
+template <class Matrix>
+void append_bytes(std::string& bytes, const Matrix& matrix) {
+  bytes.append(reinterpret_cast<const char*>(matrix.data()),
+               static_cast<std::size_t>(matrix.size()) * sizeof(matrix.data()[0]));
+}
+
+// The bytes of every parameter value of a model and of the trainer's Adam moments of it.
 template <class Model>
-std::string parameter_bytes(Model& model) {
+std::string parameter_bytes(Model& model, const core::Adam& adam) {
   std::string bytes;
   model.visit_params([&](auto& param) {
-    for (const auto* matrix : {&param.value, &param.adam_m, &param.adam_v})
-      bytes.append(reinterpret_cast<const char*>(matrix->data()),
-                   static_cast<std::size_t>(matrix->size()) * sizeof(matrix->data()[0]));
+    append_bytes(bytes, param.value);
+    if (const auto* moments = adam.find_moments(param)) {
+      append_bytes(bytes, moments->m);
+      append_bytes(bytes, moments->v);
+    }
   });
   return bytes;
 }
 
 template <class Trainer>
 std::string trainer_bytes(Trainer& trainer) {
-  std::string bytes = parameter_bytes(trainer.actor()) + parameter_bytes(trainer.critic());
-  trainer.log_std().visit_all([&](auto& param) {
-    bytes.append(reinterpret_cast<const char*>(param.value.data()),
-                 static_cast<std::size_t>(param.value.size()) * sizeof(param.value.data()[0]));
-  });
+  const core::Adam& adam = trainer.optimizer();
+  std::string bytes =
+      parameter_bytes(trainer.actor(), adam) + parameter_bytes(trainer.critic(), adam);
+  trainer.log_std().visit_all([&](auto& param) { append_bytes(bytes, param.value); });
   for (double value : trainer.obs_norm().mean())
     bytes.append(reinterpret_cast<const char*>(&value), sizeof value);
   return bytes;

@@ -3,7 +3,6 @@
 #include <filesystem>
 #include <nasrl/arch/search_space.hpp>
 #include <nasrl/ghn/graph_hypernetwork.hpp>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -456,7 +455,6 @@ TEST_CASE("GHN rejects mismatched policies and caches", "[ghn]") {
 TEST_CASE("GHN parameters survive a checkpoint round trip", "[ghn]") {
   Rng rng{12};
   ghn::GraphHyperNetwork<float> saved(18, 4, rng);
-  saved.visit_params([&](auto& p) { p.adam_m.setConstant(0.5f); });
   const auto path = std::filesystem::temp_directory_path() / "nasrl_test_ghn.ckpt";
   {
     core::CheckpointWriter writer;
@@ -469,9 +467,10 @@ TEST_CASE("GHN parameters survive a checkpoint round trip", "[ghn]") {
   loaded.load(reader, "ghn");
   const Architecture arch{16, 8};
   CHECK(loaded.estimate(arch).weight(0).value == saved.estimate(arch).weight(0).value);
-  std::vector<float> moments;
-  loaded.visit_params([&](auto& p) { moments.push_back(p.adam_m(0, 0)); });
-  CHECK(std::set<float>(moments.begin(), moments.end()) == std::set<float>{0.5f});
+  std::vector<Matrix<float>> saved_values, loaded_values;
+  saved.visit_params([&](auto& p) { saved_values.push_back(p.value); });
+  loaded.visit_params([&](auto& p) { loaded_values.push_back(p.value); });
+  CHECK(loaded_values == saved_values);
 
   // header mismatches are found before any parameter is read; small GHNs keep this cheap
   ghn::GraphHyperNetwork<float, tiny> wrong_obs(17, 4, other);

@@ -45,7 +45,9 @@ TEST_CASE("masked tree weights stay exactly zero through PPO training", "[nn_spa
     const auto off = (1.0f - layer.mask().array());
     INFO("hidden layer " << l);
     REQUIRE((layer.weight.value.array() * off).abs().maxCoeff() == 0.0f);
-    REQUIRE((layer.weight.adam_m.array() * off).abs().maxCoeff() == 0.0f);
+    const auto* moments = trainer.optimizer().find_moments(layer.weight);
+    REQUIRE(moments != nullptr);
+    REQUIRE((moments->m.array() * off).abs().maxCoeff() == 0.0f);
     // the connections that exist did train
     REQUIRE((layer.weight.value - initial[l]).cwiseAbs().maxCoeff() > 1e-3f);
   }

@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <deque>
 #include <string>
 #include <type_traits>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "nasrl/core/error.hpp"
@@ -50,6 +53,17 @@ void for_each_param_chunk(Emit&& emit, Models&... models) {
 }
 }  // namespace detail
 
+// Adam's first and second moments of one parameter, in the parameter's shape.
+template <class Scalar>
+struct AdamMoments {
+  Matrix<Scalar> m;
+  Matrix<Scalar> v;
+};
+
+// Adam keeps the moments itself, one pair per parameter object (keyed by its address, as
+// PyTorch keys optimiser state by tensor), made at zero when a parameter is first stepped. Models
+// must therefore stay where they are between steps; parameters that only take part in some steps
+// (VSD's per-architecture log-stds) keep their moments in between.
 class Adam {
  public:
   explicit Adam(AdamConfig config = {}) : config_(config) { validate(config_); }
@@ -58,9 +72,8 @@ class Adam {
   template <class... Models>
   void step(Models&... models) {
     ++steps_;
-    const double correction1 = 1.0 - std::pow(config_.beta1, static_cast<double>(steps_));
-    const double correction2 = 1.0 - std::pow(config_.beta2, static_cast<double>(steps_));
-    (models.visit_params([&](auto& param) { update(param, correction1, correction2); }), ...);
+    const Corrections c = corrections();
+    (models.visit_params([&](auto& p) { update(p, moments_of(p), 0, p.size(), c, false); }), ...);
   }
 
   // step() that also zeroes every gradient in the same pass over memory, for loops that
@@ -68,9 +81,8 @@ class Adam {
   template <class... Models>
   void step_and_zero_grad(Models&... models) {
     ++steps_;
-    const double correction1 = 1.0 - std::pow(config_.beta1, static_cast<double>(steps_));
-    const double correction2 = 1.0 - std::pow(config_.beta2, static_cast<double>(steps_));
-    (models.visit_params([&](auto& param) { update(param, correction1, correction2, true); }), ...);
+    const Corrections c = corrections();
+    (models.visit_params([&](auto& p) { update(p, moments_of(p), 0, p.size(), c, true); }), ...);
   }
 
   // step_and_zero_grad with the elements split over a thread pool (the update is element-wise,
@@ -78,28 +90,48 @@ class Adam {
   template <class... Models>
   void step_and_zero_grad(ThreadPool& pool, Models&... models) {
     ++steps_;
-    const double correction1 = 1.0 - std::pow(config_.beta1, static_cast<double>(steps_));
-    const double correction2 = 1.0 - std::pow(config_.beta2, static_cast<double>(steps_));
+    const Corrections c = corrections();
     tasks_.clear();
     detail::for_each_param_chunk(
         [&](auto& param, Index first, Index last) {
           using P = std::remove_reference_t<decltype(param)>;
-          tasks_.push_back({&param, &Adam::update_erased<P>, first, last});
+          // Looked up (and made) here, on this thread: the pool threads only update arrays.
+          tasks_.push_back({&param, &moments_of(param), &Adam::update_erased<P>, first, last});
         },
         models...);
     pool.parallel_for(tasks_.size(), [&](std::size_t i) {
       const Task& task = tasks_[i];
-      (this->*task.update)(task.param, task.first, task.last, correction1, correction2);
+      (this->*task.update)(task.param, task.moments, task.first, task.last, c);
     });
   }
 
-  // Update of one parameter with this optimiser's step count; for parameters that are only
-  // sometimes part of a step (a per-architecture log-std), call after step() of the rest.
+  // The moments of `param`, made at zero if it has none yet (checkpoints read and write them).
   template <class P>
-  void step_param(P& param) {
-    const double correction1 = 1.0 - std::pow(config_.beta1, static_cast<double>(steps_));
-    const double correction2 = 1.0 - std::pow(config_.beta2, static_cast<double>(steps_));
-    update(param, correction1, correction2);
+  AdamMoments<typename P::scalar_type>& moments_of(const P& param) {
+    using S = typename P::scalar_type;
+    auto& table = table_of<S>();
+    const auto [slot, made] = table.index.try_emplace(&param, table.moments.size());
+    if (made)
+      table.moments.push_back(AdamMoments<S>{Matrix<S>::Zero(param.rows(), param.cols()),
+                                             Matrix<S>::Zero(param.rows(), param.cols())});
+    AdamMoments<S>& moments = table.moments[slot->second];
+    require(moments.m.rows() == param.rows() && moments.m.cols() == param.cols(),
+            "Adam: a parameter is ", param.rows(), "x", param.cols(), " but its moments are ",
+            moments.m.rows(), "x", moments.m.cols(),
+            " (a model rebuilt in place of another needs Adam::clear_moments())");
+    return moments;
+  }
+  // nullptr when `param` has never been stepped.
+  template <class P>
+  [[nodiscard]] const AdamMoments<typename P::scalar_type>* find_moments(const P& param) const {
+    const auto& table = table_of<typename P::scalar_type>();
+    const auto slot = table.index.find(&param);
+    return slot == table.index.end() ? nullptr : &table.moments[slot->second];
+  }
+  // Forgets every parameter's moments (the step count stays).
+  void clear_moments() {
+    floats_ = {};
+    doubles_ = {};
   }
 
   void set_learning_rate(double learning_rate) {
@@ -116,23 +148,46 @@ class Adam {
   }
 
  private:
-  // One pass per cache-sized chunk: the moment, value and gradient arrays are each read once
-  // from memory (the GHN's 8.4 M-entry decoder makes this loop memory-bound).
-  template <class P>
-  void update(P& param, double correction1, double correction2, bool zero_grad = false) {
-    update_range(param, 0, param.size(), correction1, correction2, zero_grad);
+  struct Corrections {
+    double first;
+    double second;
+  };
+  [[nodiscard]] Corrections corrections() const {
+    return {1.0 - std::pow(config_.beta1, static_cast<double>(steps_)),
+            1.0 - std::pow(config_.beta2, static_cast<double>(steps_))};
   }
 
-  template <class P>
-  void update_range(P& param, Index first, Index last, double correction1, double correction2,
-                    bool zero_grad) {
+  // A deque, so that a moment pair stays where it is while others are added.
+  template <class S>
+  struct MomentTable {
+    std::unordered_map<const void*, std::size_t> index;
+    std::deque<AdamMoments<S>> moments;
+  };
+  template <class S>
+  MomentTable<S>& table_of() {
+    return const_cast<MomentTable<S>&>(std::as_const(*this).table_of<S>());
+  }
+  template <class S>
+  const MomentTable<S>& table_of() const {
+    static_assert(std::is_same_v<S, float> || std::is_same_v<S, double>,
+                  "Adam: parameters are float or double");
+    if constexpr (std::is_same_v<S, float>)
+      return floats_;
+    else
+      return doubles_;
+  }
+
+  // One pass per cache-sized chunk: the moment, value and gradient arrays are each read once
+  // from memory (the GHN's 8.4 M-entry decoder makes this loop memory-bound).
+  template <class P, class S = typename P::scalar_type>
+  void update(P& param, AdamMoments<S>& moments, Index first, Index last, Corrections c,
+              bool zero_grad) {
     require(param.learning_rate_scale >= 0 && std::isfinite(param.learning_rate_scale),
             "Adam: a parameter has learning_rate_scale ", param.learning_rate_scale,
             ", expected a finite value >= 0");
     update_arrays(Arrays<typename P::scalar_type>{param.value.data(), param.grad.data(),
-                                                  param.adam_m.data(), param.adam_v.data()},
-                  first, last, config_.learning_rate * param.learning_rate_scale, correction1,
-                  correction2, zero_grad);
+                                                  moments.m.data(), moments.v.data()},
+                  first, last, config_.learning_rate * param.learning_rate_scale, c, zero_grad);
   }
 
   template <class S>
@@ -145,13 +200,13 @@ class Adam {
 
   // The update itself, on raw arrays: one instantiation per scalar type, whatever the shapes.
   template <class S>
-  void update_arrays(Arrays<S> arrays, Index first, Index last, double learning_rate,
-                     double correction1, double correction2, bool zero_grad) const {
+  void update_arrays(Arrays<S> arrays, Index first, Index last, double learning_rate, Corrections c,
+                     bool zero_grad) const {
     using Chunk = Eigen::Map<Eigen::Array<S, Eigen::Dynamic, 1>>;
     const S b1 = static_cast<S>(config_.beta1);
     const S b2 = static_cast<S>(config_.beta2);
-    const S step_size = static_cast<S>(learning_rate / correction1);
-    const S inv_root_correction2 = static_cast<S>(1.0 / std::sqrt(correction2));
+    const S step_size = static_cast<S>(learning_rate / c.first);
+    const S inv_root_correction2 = static_cast<S>(1.0 / std::sqrt(c.second));
     const S epsilon = static_cast<S>(config_.epsilon);
     const S decay = static_cast<S>(1.0 - learning_rate * config_.weight_decay);
     constexpr Index chunk = 1024;
@@ -170,19 +225,23 @@ class Adam {
   }
 
   template <class P>
-  void update_erased(void* param, Index first, Index last, double correction1, double correction2) {
-    update_range(*static_cast<P*>(param), first, last, correction1, correction2, true);
+  void update_erased(void* param, void* moments, Index first, Index last, Corrections c) {
+    update(*static_cast<P*>(param), *static_cast<AdamMoments<typename P::scalar_type>*>(moments),
+           first, last, c, true);
   }
 
   struct Task {
     void* param;
-    void (Adam::*update)(void*, Index, Index, double, double);
+    void* moments;
+    void (Adam::*update)(void*, void*, Index, Index, Corrections);
     Index first;
     Index last;
   };
 
   AdamConfig config_;
   std::int64_t steps_ = 0;
+  MomentTable<float> floats_;
+  MomentTable<double> doubles_;
   std::vector<Task> tasks_;  // reused: no allocation once it has grown
 };
 

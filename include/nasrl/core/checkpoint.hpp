@@ -26,7 +26,9 @@
 namespace nasrl::core {
 
 inline constexpr char checkpoint_magic[8] = {'N', 'A', 'S', 'R', 'L', 'C', 'K', 'P'};
-inline constexpr std::uint32_t checkpoint_version = 1;
+// 2: Adam moments are the optimiser's records (adam/moments/...), no longer one pair per
+// parameter beside its value (version 1).
+inline constexpr std::uint32_t checkpoint_version = 2;
 inline constexpr std::size_t checkpoint_header_bytes = 28;  // magic, version, size, checksum
 inline constexpr std::size_t checkpoint_max_name_bytes = 4096;
 
@@ -73,15 +75,14 @@ class CheckpointWriter {
                sizeof(state));
   }
 
-  // value and Adam moments of every parameter, named prefix/0, prefix/1, ... in visit order.
+  // The value of every parameter, named prefix/0/value, prefix/1/value, ... in visit order
+  // (optimisers save their own state).
   template <class Model>
   void add_params(const std::string& prefix, Model& model) {
     int index = 0;
     model.visit_params([&](auto& param) {
       const std::string base = prefix + "/" + std::to_string(index++);
       add_matrix(base + "/value", param.value);
-      add_matrix(base + "/adam_m", param.adam_m);
-      add_matrix(base + "/adam_v", param.adam_v);
     });
   }
 
@@ -182,7 +183,11 @@ class CheckpointReader {
     std::memcpy(&size, image_.data() + 12, 8);
     std::memcpy(&checksum, image_.data() + 20, 8);
     require(version == checkpoint_version, "checkpoint '", source_, "': format version ", version,
-            ", expected ", checkpoint_version);
+            ", expected ", checkpoint_version,
+            version == 1 ? " (version 1 stored Adam moments with every parameter; nasrl 0.x does "
+                           "not convert it: train again, or export the policy with the nasrl "
+                           "that wrote it)"
+                         : "");
     require(image_.size() - header_size == size, "checkpoint '", source_,
             "': truncated or padded, payload is ", image_.size() - header_size,
             " bytes, header says ", size);
@@ -257,8 +262,6 @@ class CheckpointReader {
     model.visit_params([&](auto& param) {
       const std::string base = prefix + "/" + std::to_string(count++);
       check_matrix(base + "/value", param.value);
-      check_matrix(base + "/adam_m", param.adam_m);
-      check_matrix(base + "/adam_v", param.adam_v);
     });
     require(!contains(prefix + "/" + std::to_string(count) + "/value"), "checkpoint '", source_,
             "': '", prefix, "' holds more than the ", count, " parameters of this model");
@@ -266,8 +269,6 @@ class CheckpointReader {
     model.visit_params([&](auto& param) {
       const std::string base = prefix + "/" + std::to_string(index++);
       read_matrix(base + "/value", param.value);
-      read_matrix(base + "/adam_m", param.adam_m);
-      read_matrix(base + "/adam_v", param.adam_v);
     });
   }
 

@@ -1,7 +1,8 @@
 #pragma once
-// Param: a trainable tensor with its gradient and Adam moments. Components expose their
-// parameters through `template <class F> void visit_params(F&& f)`, calling f(param) for each;
-// optimisers, gradient clipping and checkpoints are written once against that visitor.
+// Param: a trainable tensor with its gradient; optimiser state lives in the optimiser
+// (core/adam.hpp). Components expose their parameters through
+// `template <class F> void visit_params(F&& f)`, calling f(param) for each; optimisers, gradient
+// clipping and checkpoints are written once against that visitor.
 
 #include <concepts>
 #include <type_traits>
@@ -26,8 +27,6 @@ struct Param {
 
   MatrixType value;
   MatrixType grad;
-  MatrixType adam_m;
-  MatrixType adam_v;
   // Multiplies the optimiser's learning rate for this tensor (e.g. DARTS' α with its own rate).
   // Configuration, not state: checkpoints do not store it.
   double learning_rate_scale = 1.0;
@@ -42,15 +41,9 @@ struct Param {
             ", expected a column vector (", Cols, " column)");
     value.setZero(rows, cols);
     grad.setZero(rows, cols);
-    adam_m.setZero(rows, cols);
-    adam_v.setZero(rows, cols);
   }
 
   void zero_grad() { grad.setZero(); }
-  void reset_moments() {
-    adam_m.setZero();
-    adam_v.setZero();
-  }
   [[nodiscard]] Index rows() const { return value.rows(); }
   [[nodiscard]] Index cols() const { return value.cols(); }
   [[nodiscard]] Index size() const { return value.size(); }

@@ -288,7 +288,8 @@ class GraphHyperNetwork {
     visit_all(*this, f);
   }
 
-  // Parameters (values and Adam moments) with the dimensions and config they belong to.
+  // Parameter values with the dimensions and config they belong to (the trainer saves its
+  // optimiser's moments).
   void save(core::CheckpointWriter& writer, const std::string& prefix) const {
     write_checkpoint_header(writer, prefix, Config, obs_dim_, act_dim_, sizeof(Scalar));
     writer.add_params(prefix + "/params", *this);

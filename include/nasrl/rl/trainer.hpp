@@ -174,6 +174,8 @@ class Trainer {
   [[nodiscard]] long env_steps() const { return state_.env_steps; }
   [[nodiscard]] const IterationStats& last_stats() const { return last_stats_; }
   [[nodiscard]] double learning_rate() const { return state_.adam.learning_rate(); }
+  // The one Adam that steps actor, critic and log-stds (its moments: optimizer().find_moments).
+  [[nodiscard]] const core::Adam& optimizer() const { return state_.adam; }
   // Up to this many ranks, distribute() lets an actor that can (HyperPPO) exchange its largest
   // gradients in factored form: every rank then applies the records of every rank, which costs
   // less than all-reducing the dense gradient for few ranks and more beyond (bench_ghn

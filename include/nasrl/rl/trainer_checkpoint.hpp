@@ -1,6 +1,6 @@
 #pragma once
-// A TrainerState in a checkpoint: everything needed to continue exactly (parameters, Adam moments
-// and step count, normalisers, RNG, counters, the progress line's episode window, and the
+// A TrainerState in a checkpoint: everything needed to continue exactly (parameters, Adam's
+// moments and step count, normalisers, RNG, counters, the progress line's episode window, and the
 // environments' states when they support snapshots). Trainer::load_checkpoint makes reading
 // all-or-nothing.
 
@@ -16,16 +16,28 @@
 namespace nasrl::rl {
 
 namespace detail {
-// Log-std vectors with their Adam moments, every architecture's.
+// Log-std vectors, every architecture's.
 template <class LogStds, class F>
 void visit_log_std_records(LogStds& log_std, F&& f) {
   int index = 0;
-  log_std.visit_all([&](auto& param) {
-    const std::string base = "log_std/" + std::to_string(index++);
-    f(base + "/value", param.value);
-    f(base + "/adam_m", param.adam_m);
-    f(base + "/adam_v", param.adam_v);
-  });
+  log_std.visit_all(
+      [&](auto& param) { f("log_std/" + std::to_string(index++) + "/value", param.value); });
+}
+
+// Adam's moments of every parameter it steps, in a fixed order: the actor's, the critic's and
+// every architecture's log-std (also those no iteration has selected yet: zero moments).
+template <class State, class F>
+void visit_moment_records(State& s, F&& f) {
+  int index = 0;
+  auto visit = [&](auto& param) {
+    auto& moments = s.adam.moments_of(param);
+    const std::string base = "adam/moments/" + std::to_string(index++);
+    f(base + "/m", moments.m);
+    f(base + "/v", moments.v);
+  };
+  s.actor.visit_params(visit);
+  s.critic.visit_params(visit);
+  s.log_std.visit_all(visit);
 }
 }  // namespace detail
 
@@ -42,9 +54,9 @@ void save_trainer_state(State& s, core::CheckpointWriter& writer) {
   writer.add_rng("trainer/rng", s.rng);
   s.actor.save(writer, "actor");
   writer.add_params("critic", s.critic);
-  detail::visit_log_std_records(s.log_std, [&](const std::string& name, const auto& matrix) {
-    writer.add_matrix(name, matrix);
-  });
+  auto add = [&](const std::string& name, const auto& matrix) { writer.add_matrix(name, matrix); };
+  detail::visit_log_std_records(s.log_std, add);
+  detail::visit_moment_records(s, add);
   s.obs_norm.save(writer, "obs_norm");
   s.return_norm.save(writer, "return_norm");
   writer.add_matrix("trainer/current_obs", s.current_obs);
@@ -83,8 +95,9 @@ void read_trainer_state(State& s, const core::CheckpointReader& reader) {
   reader.read_rng("trainer/rng", s.rng);
   s.actor.load(reader, "actor");
   reader.read_params("critic", s.critic);
-  detail::visit_log_std_records(
-      s.log_std, [&](const std::string& name, auto& matrix) { reader.read_matrix(name, matrix); });
+  auto read = [&](const std::string& name, auto& matrix) { reader.read_matrix(name, matrix); };
+  detail::visit_log_std_records(s.log_std, read);
+  detail::visit_moment_records(s, read);
   s.obs_norm.load(reader, "obs_norm");
   s.return_norm.load(reader, "return_norm");
   // Empty until the first iteration resets the environments.
