@@ -79,7 +79,7 @@ GradientCheck check_ghn_gradients(Ghn& ghn, const Architecture& arch, Index batc
   return result;
 }
 
-// Each default-size GHN holds 4 x 8.4 M floats (value, grad, Adam moments), which costs seconds of
+// Each default-size GHN holds 2 x 8.4 M floats (value, grad), which costs seconds of
 // first-touch page faults on the CI machines: read-only tests share one.
 const ghn::GraphHyperNetwork<float>& shared_ghn() {
   static const ghn::GraphHyperNetwork<float> instance = [] {

@@ -3,6 +3,7 @@
 #include <nasrl/nn/dense.hpp>
 #include <nasrl/nn/dynamic_mlp.hpp>
 #include <nasrl/nn/gradient_check.hpp>
+#include <nasrl/nn/linear_relu.hpp>
 #include <nasrl/nn/mlp.hpp>
 #include <nasrl/nn/sequential.hpp>
 
@@ -25,6 +26,72 @@ TEMPLATE_TEST_CASE("Dense gradients match finite differences for every activatio
     layer.init_fan_in_uniform(rng);
     check_model(layer, 6, 4, 3, 2);
   }
+}
+
+namespace {
+// A weight map a user might write: the layer applies s W (a fixed scale on the stored weights).
+struct ScaledWeightMap {
+  static constexpr const char* layer_name = "ScaledDense";
+  explicit ScaledWeightMap(double s) : scale(s) {}
+  double scale;
+  Matrix<double> effective;
+  std::pair<Index, Index> resize(Index outputs, Index inputs) const { return {outputs, inputs}; }
+  void init_orthogonal(core::Param<double>& weight, Rng& rng, double gain) const {
+    core::init_orthogonal(weight.value, rng, gain);
+  }
+  void prepare(const core::Param<double>& weight) { effective = scale * weight.value; }
+  template <class Out, class In>
+  void add_product(const core::Param<double>& /*weight*/, Out& out, const In& x) const {
+    out.noalias() += effective * x;
+  }
+  template <class Dz, class In, class Dx>
+  void backward(core::Param<double>& weight, const Dz& dz, const In& x, Dx& dx) const {
+    weight.grad.noalias() += scale * dz * x.transpose();
+    dx.noalias() = effective.transpose() * dz;
+  }
+  template <class F>
+  void visit_params(F&& /*f*/) {}
+};
+}  // namespace
+
+TEST_CASE("Dense takes a user's weight map: the layer applies it, gradients included",
+          "[nn][grad]") {
+  Rng rng{12};
+  nn::Dense<double, Dynamic, Dynamic, nn::Tanh, ScaledWeightMap> layer(5, 3, ScaledWeightMap(2.5));
+  layer.init_orthogonal(rng, 1.0);
+  layer.bias.value.setRandom();
+  const Matrix<double> x = Matrix<double>::Random(5, 4);
+  const Matrix<double> expected =
+      ((2.5 * layer.weight.value * x).colwise() + layer.bias.value.col(0)).array().tanh().matrix();
+  REQUIRE((layer.forward(x) - expected).cwiseAbs().maxCoeff() < 1e-14);
+  check_model(layer, 5, 3, 4, 3);
+  REQUIRE_THROWS_WITH(layer.forward(Matrix<double>::Zero(4, 2)),
+                      Catch::Contains("ScaledDense::forward: input has 4 rows, expected 5"));
+}
+
+TEST_CASE("LinearRelu (the const form on caller storage) matches finite differences",
+          "[nn][grad]") {
+  Rng rng{13};
+  nn::LinearRelu<double> layer(6, 4);
+  layer.init_fan_in_uniform(rng);
+  const Matrix<double> x = Matrix<double>::Random(6, 5);
+  const Matrix<double> probe = Matrix<double>::Random(4, 5);  // loss = sum(probe ⊙ y)
+  auto loss_of = [&](const Matrix<double>& input) {
+    Matrix<double> y;
+    layer.forward(input, y);
+    return y.cwiseProduct(probe).sum();
+  };
+  Matrix<double> y, dy, dx;
+  auto backward = [&] {
+    layer.forward(x, y);
+    dy = probe;
+    layer.backward(x, y, dy, dx);
+  };
+  REQUIRE(nn::check_param_gradients(
+              layer, [&] { return loss_of(x); }, backward)
+              .passed());
+  backward();
+  REQUIRE(nn::check_input_gradient(x, dx, loss_of).passed());
 }
 
 TEMPLATE_TEST_CASE("Activation layers pass the gradient check", "[nn][grad]", nn::Relu, nn::Tanh,

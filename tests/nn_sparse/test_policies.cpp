@@ -105,7 +105,7 @@ TEST_CASE("StackedMlp of attention layers passes the gradient check", "[nn_spars
     net.init_orthogonal(rng, 1.0, 1.0);
     // move A_w off its all-zero start so the softmax Jacobian is not the symmetric special case
     for (std::size_t l = 0; l < net.num_hidden(); ++l)
-      net.hidden(l).attention_logits.value =
+      net.hidden(l).attention_logits().value =
           normal_matrix(net.hidden(l).output_size(), net.hidden(l).input_size(), rng);
     REQUIRE(net.hidden_widths() == std::vector<Index>{6, 4});
     check_model(net, 5, 3, 6, 35);

@@ -120,18 +120,18 @@ TEST_CASE("SoftmaxAttentionDense starts with attention k / inputs and passes the
   nn::sparse::SoftmaxAttentionDense<double, 5, 4, nn::Tanh> layer(attention);
   Rng rng{13};
   layer.init_orthogonal(rng, 1.0);
-  REQUIRE(layer.attention_logits.value.cwiseAbs().maxCoeff() == 0.0);
+  REQUIRE(layer.attention_logits().value.cwiseAbs().maxCoeff() == 0.0);
   REQUIRE((layer.attention().array() - 2.0 / 5.0).abs().maxCoeff() < 1e-15);
   // each unit's attention sums to k
-  for (Index k = 0; k < layer.attention_logits.size(); ++k)
-    layer.attention_logits.value.data()[k] = rng.normal();
+  for (Index k = 0; k < layer.attention_logits().size(); ++k)
+    layer.attention_logits().value.data()[k] = rng.normal();
   REQUIRE((layer.attention().rowwise().sum().array() - 2.0).abs().maxCoeff() < 1e-12);
   check_model(layer, 5, 4, 6, 14);
 
   nn::sparse::SoftmaxAttentionDense<double> dynamic(7, 3, {.expected_inputs = 3.0});
   dynamic.init_orthogonal(rng, 1.0);
-  for (Index k = 0; k < dynamic.attention_logits.size(); ++k)
-    dynamic.attention_logits.value.data()[k] = rng.normal();
+  for (Index k = 0; k < dynamic.attention_logits().size(); ++k)
+    dynamic.attention_logits().value.data()[k] = rng.normal();
   check_model(dynamic, 7, 3, 4, 15);
 }
 
@@ -140,13 +140,13 @@ TEST_CASE("RemoidAttentionDense starts at attention 0.5 and passes the gradient 
   nn::sparse::RemoidAttentionDense<double, 6, 3, nn::Tanh> layer({.slope = 4.0});
   Rng rng{16};
   layer.init_orthogonal(rng, 1.0);
-  REQUIRE((layer.attention_logits.value.array() == 0.125).all());
+  REQUIRE((layer.attention_logits().value.array() == 0.125).all());
   REQUIRE((layer.attention().array() == 0.5).all());
   // logits spread over the ramp and both flat parts (none within 1e-3 of a kink)
-  for (Index k = 0; k < layer.attention_logits.size(); ++k) {
+  for (Index k = 0; k < layer.attention_logits().size(); ++k) {
     double logit = rng.uniform(-0.2, 0.45);
     if (std::abs(logit) < 1e-3 || std::abs(logit - 0.25) < 1e-3) logit += 0.01;
-    layer.attention_logits.value.data()[k] = logit;
+    layer.attention_logits().value.data()[k] = logit;
   }
   const Eigen::ArrayXXd a = layer.attention().array();
   REQUIRE(((a == 0.0).any() && (a == 1.0).any() && (a > 0.0 && a < 1.0).any()));

@@ -10,6 +10,7 @@
 #include "nasrl/core/param.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/ghn/config.hpp"
+#include "nasrl/nn/linear_relu.hpp"
 #include "nasrl/nn/loops.hpp"
 
 namespace nasrl::ghn {
@@ -36,16 +37,13 @@ class BiasDecoder {
   explicit BiasDecoder(core::Rng& rng) {
     out_weight.resize(db, 2 * tile);
     out_bias.resize(2 * tile, 1);
-    core::init_fan_in_uniform(weight1.value, rng, hid);
-    core::init_fan_in_uniform(bias1.value, rng, hid);
+    hidden_layer.init_fan_in_uniform(rng);
     core::init_fan_in_uniform(out_weight.value, rng, db);
     core::init_fan_in_uniform(out_bias.value, rng, db);
   }
 
   void features(const Nodes& nodes, Workspace& ws) const {
-    ws.hidden.resize(db, nodes.cols());
-    ws.hidden.noalias() = weight1.value * nodes;
-    nn::loops::add_bias_relu(ws.hidden, bias1.value.data());
+    hidden_layer.forward(nodes, ws.hidden);
     ws.values.resize(tile, nodes.cols());
   }
 
@@ -91,11 +89,7 @@ class BiasDecoder {
   }
 
   void backward_features(const Nodes& nodes, const Workspace& ws, GradWorkspace& g) {
-    nn::loops::relu_backward(g.hidden_grad, ws.hidden);
-    weight1.grad.noalias() += g.hidden_grad * nodes.transpose();
-    nn::loops::add_row_sums(g.hidden_grad, bias1.grad.data());
-    g.input_grad.resize(hid, nodes.cols());
-    g.input_grad.noalias() = weight1.value.transpose() * g.hidden_grad;
+    hidden_layer.backward(nodes, ws.hidden, g.hidden_grad, g.input_grad);
   }
 
   template <class F>
@@ -107,8 +101,7 @@ class BiasDecoder {
     visit_all(*this, f);
   }
 
-  core::Param<Scalar> weight1{db, hid};
-  core::Param<Scalar, Dynamic, 1> bias1{db, 1};
+  nn::LinearRelu<Scalar> hidden_layer{hid, db};
   core::Param<Scalar> out_weight;            // db x 2*tile, transposed
   core::Param<Scalar, Dynamic, 1> out_bias;  // 2*tile
 
@@ -126,8 +119,7 @@ class BiasDecoder {
 
   template <class Self, class F>
   static void visit_all(Self& self, F& f) {
-    f(self.weight1);
-    f(self.bias1);
+    self.hidden_layer.visit_params(f);
     f(self.out_weight);
     f(self.out_bias);
   }

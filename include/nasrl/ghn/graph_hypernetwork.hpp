@@ -189,10 +189,8 @@ class GraphHyperNetwork {
   template <class F>
   void visit_unfactored_params(F&& f) {
     gnn_.visit_params(f);
-    f(weight_decoder_.weight1);
-    f(weight_decoder_.bias1);
-    f(weight_decoder_.weight2);
-    f(weight_decoder_.bias2);
+    weight_decoder_.hidden_layer.visit_params(f);
+    weight_decoder_.feature_layer.visit_params(f);
     bias_decoder_.visit_params(f);
   }
 

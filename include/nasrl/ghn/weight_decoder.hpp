@@ -22,6 +22,7 @@
 #include "nasrl/core/rng.hpp"
 #include "nasrl/ghn/config.hpp"
 #include "nasrl/ghn/tiles.hpp"
+#include "nasrl/nn/linear_relu.hpp"
 #include "nasrl/nn/loops.hpp"
 
 namespace nasrl::ghn {
@@ -78,25 +79,18 @@ class WeightDecoder {
   };
 
   explicit WeightDecoder(core::Rng& rng) {
-    weight2.resize(d2, d1);
     out_weight.resize(d2, tile * tile);
     out_bias.resize(tile * tile, 1);
-    core::init_fan_in_uniform(weight1.value, rng, hid);
-    core::init_fan_in_uniform(bias1.value, rng, hid);
-    core::init_fan_in_uniform(weight2.value, rng, d1);
-    core::init_fan_in_uniform(bias2.value, rng, d1);
+    hidden_layer.init_fan_in_uniform(rng);
+    feature_layer.init_fan_in_uniform(rng);
     core::init_fan_in_uniform(out_weight.value, rng, d2);
     core::init_fan_in_uniform(out_bias.value, rng, d2);
   }
 
   // The features (input of the last Linear) of every weight node, one column each.
   const Features& features(const Nodes& nodes, Workspace& ws) const {
-    ws.hidden.resize(d1, nodes.cols());
-    ws.hidden.noalias() = weight1.value * nodes;
-    nn::loops::add_bias_relu(ws.hidden, bias1.value.data());
-    ws.features.resize(d2, nodes.cols());
-    ws.features.noalias() = weight2.value * ws.hidden;
-    nn::loops::add_bias_relu(ws.features, bias2.value.data());
+    hidden_layer.forward(nodes, ws.hidden);
+    feature_layer.forward(ws.hidden, ws.features);
     ws.row.resize(tile);
     return ws.features;
   }
@@ -290,16 +284,8 @@ class WeightDecoder {
   // From feature_grad (all nodes) to dL/dnodes in g.input_grad; accumulates the first two
   // Linears' gradients.
   void backward_features(const Nodes& nodes, const Workspace& ws, GradWorkspace& g) {
-    nn::loops::relu_backward(g.feature_grad, ws.features);
-    weight2.grad.noalias() += g.feature_grad * ws.hidden.transpose();
-    nn::loops::add_row_sums(g.feature_grad, bias2.grad.data());
-    g.hidden_grad.resize(d1, nodes.cols());
-    g.hidden_grad.noalias() = weight2.value.transpose() * g.feature_grad;
-    nn::loops::relu_backward(g.hidden_grad, ws.hidden);
-    weight1.grad.noalias() += g.hidden_grad * nodes.transpose();
-    nn::loops::add_row_sums(g.hidden_grad, bias1.grad.data());
-    g.input_grad.resize(hid, nodes.cols());
-    g.input_grad.noalias() = weight1.value.transpose() * g.hidden_grad;
+    feature_layer.backward(ws.hidden, ws.features, g.feature_grad, g.hidden_grad);
+    hidden_layer.backward(nodes, ws.hidden, g.hidden_grad, g.input_grad);
   }
 
   static Scalar normaliser(Index fan_in) {
@@ -315,10 +301,8 @@ class WeightDecoder {
     visit_all(*this, f);
   }
 
-  core::Param<Scalar> weight1{d1, hid};
-  core::Param<Scalar, Dynamic, 1> bias1{d1, 1};
-  core::Param<Scalar> weight2;  // d2 x d1
-  core::Param<Scalar, Dynamic, 1> bias2{d2, 1};
+  nn::LinearRelu<Scalar> hidden_layer{hid, d1};
+  nn::LinearRelu<Scalar> feature_layer{d1, d2};
   core::Param<Scalar> out_weight;            // d2 x tile*tile, transposed (see the header comment)
   core::Param<Scalar, Dynamic, 1> out_bias;  // tile*tile
 
@@ -385,10 +369,8 @@ class WeightDecoder {
 
   template <class Self, class F>
   static void visit_all(Self& self, F& f) {
-    f(self.weight1);
-    f(self.bias1);
-    f(self.weight2);
-    f(self.bias2);
+    self.hidden_layer.visit_params(f);
+    self.feature_layer.visit_params(f);
     f(self.out_weight);
     f(self.out_bias);
   }

@@ -7,14 +7,12 @@
 // - RemoidAttention: A = rho(A_w), rho(x) = relu(a x) - relu(a x - 1) = clamp(a x, 0, 1), a cheap
 //   sigmoid with slope a. A_w starts at 0.5 / a so that A starts at 0.5; the seed's 1 / a would
 //   give rho = 1 (full attention), not the 0.5 it intends.
-// SoftmaxAttentionDense and RemoidAttentionDense name the two layers.
+// AttentionDense is the dense layer (nn/dense.hpp) with AttentionWeightMap; SoftmaxAttentionDense
+// and RemoidAttentionDense name the two layers.
 
 #include <cmath>
 
-#include "nasrl/core/init.hpp"
-#include "nasrl/core/rng.hpp"
-#include "nasrl/nn/activation.hpp"
-#include "nasrl/nn/layer.hpp"
+#include "nasrl/nn/dense.hpp"
 
 namespace nasrl::nn::sparse {
 
@@ -85,120 +83,97 @@ struct RemoidAttention {
   }
 };
 
-template <class Scalar, int In, int Out, class Act, class Attention>
-class AttentionDense {
+// W acts as A ⊙ W with A = T(A_w); A_w is the map's own parameter.
+template <class Scalar, class Attention>
+class AttentionWeightMap {
  public:
-  using scalar_type = Scalar;
-  using activation = Act;
-  static constexpr int in_dim = In;
-  static constexpr int out_dim = Out;
-  using InputBatch = Batch<Scalar, In>;
-  using OutputBatch = Batch<Scalar, Out>;
-  using WeightMatrix = Matrix<Scalar>;
+  static constexpr const char* layer_name = "AttentionDense";
 
-  explicit AttentionDense(Attention attention = {}) requires(In != Dynamic && Out != Dynamic)
-      : AttentionDense(In, Out, attention) {}
+  explicit AttentionWeightMap(Attention attention) : transform_(attention) {
+    transform_.validate();
+  }
 
-  AttentionDense(Index inputs, Index outputs, Attention attention = {})
-      : attention_transform_(attention) {
-    attention_transform_.validate();
-    core::require(inputs > 0 && outputs > 0, "AttentionDense: shape ", inputs, " -> ", outputs,
-                  ", expected positive sizes");
-    core::require((In == Dynamic || inputs == In) && (Out == Dynamic || outputs == Out),
-                  "AttentionDense: shape ", inputs, " -> ", outputs,
-                  " does not match the compile-time ", In, " -> ", Out);
-    weight.resize(outputs, inputs);
-    attention_logits.resize(outputs, inputs);
-    bias.resize(outputs, 1);
-    attention_transform_.initial_logits(attention_logits.value);
-    // Sized (and defined) here: a copy of a fixed-size layer before its first forward reads them.
+  [[nodiscard]] const Attention& transform() const { return transform_; }
+  [[nodiscard]] core::Param<Scalar>& logits() { return logits_; }
+  [[nodiscard]] const core::Param<Scalar>& logits() const { return logits_; }
+  [[nodiscard]] Matrix<Scalar> attention() const {
+    Matrix<Scalar> result;
+    transform_.apply(logits_.value, result);
+    return result;
+  }
+
+  std::pair<Index, Index> resize(Index outputs, Index inputs) {
+    logits_.resize(outputs, inputs);
+    transform_.initial_logits(logits_.value);
+    // Sized (and defined) here: a copy of a layer before its first forward reads them.
     attention_.setZero(outputs, inputs);
     effective_.setZero(outputs, inputs);
     effective_grad_.setZero(outputs, inputs);
     attention_grad_.setZero(outputs, inputs);
+    return {outputs, inputs};
   }
-
-  [[nodiscard]] Index input_size() const { return weight.cols(); }
-  [[nodiscard]] Index output_size() const { return weight.rows(); }
-  [[nodiscard]] const Attention& attention_transform() const { return attention_transform_; }
-
-  // The attention matrix A for the current A_w.
-  [[nodiscard]] WeightMatrix attention() const {
-    WeightMatrix result;
-    attention_transform_.apply(attention_logits.value, result);
-    return result;
-  }
-  // A ⊙ W, the weights the layer applies (for the sparsity metrics).
-  [[nodiscard]] WeightMatrix effective_weight() const {
-    return attention().cwiseProduct(weight.value);
-  }
-
-  // Orthogonal W with gain, A_w at its initial value, zero bias.
-  void init_orthogonal(core::Rng& rng, double gain) {
+  // Orthogonal W with gain, A_w at its initial value.
+  void init_orthogonal(core::Param<Scalar>& weight, core::Rng& rng, double gain) {
     core::init_orthogonal(weight.value, rng, gain);
-    attention_transform_.initial_logits(attention_logits.value);
-    bias.value.setZero();
+    transform_.initial_logits(logits_.value);
   }
-
-  template <class Derived>
-  const OutputBatch& forward(const Eigen::MatrixBase<Derived>& x) {
-    require_rows(x, input_size(), "AttentionDense::forward");
-    attention_transform_.apply(attention_logits.value, attention_);
+  void prepare(const core::Param<Scalar>& weight) {
+    transform_.apply(logits_.value, attention_);
     effective_.noalias() = attention_.cwiseProduct(weight.value);
-    input_ = x;
-    output_.resize(output_size(), x.cols());
-    output_.colwise() = bias.value.col(0);
-    output_.noalias() += effective_ * input_;
-    if constexpr (!std::is_same_v<Act, Identity>) output_.array() = Act::apply(output_.array());
-    return output_;
   }
-
-  // Requires a preceding forward() with the same batch and parameters.
-  template <class Derived>
-  const InputBatch& backward(const Eigen::MatrixBase<Derived>& dy) {
-    core::require(dy.rows() == output_size() && dy.cols() == output_.cols(),
-                  "AttentionDense::backward: gradient is ", dy.rows(), "x", dy.cols(),
-                  ", expected ", output_size(), "x", output_.cols(),
-                  " (the shape of the last forward output)");
-    pre_activation_grad_.resize(output_size(), output_.cols());
-    if constexpr (!std::is_same_v<Act, Identity>)
-      pre_activation_grad_.array() = dy.array() * Act::derivative_from_output(output_.array());
-    else
-      pre_activation_grad_ = dy;
-    effective_grad_.noalias() = pre_activation_grad_ * input_.transpose();
+  template <class Out, class In>
+  void add_product(const core::Param<Scalar>& /*weight*/, Out& out, const In& x) const {
+    nn::add_product(out, effective_, x);
+  }
+  template <class Dz, class In, class Dx>
+  void backward(core::Param<Scalar>& weight, const Dz& dz, const In& x, Dx& dx) {
+    effective_grad_.noalias() = dz * x.transpose();
     weight.grad.array() += effective_grad_.array() * attention_.array();
     attention_grad_.noalias() = effective_grad_.cwiseProduct(weight.value);
-    attention_transform_.backward(attention_logits.value, attention_, attention_grad_,
-                                  attention_logits.grad);
-    bias.grad.col(0) += pre_activation_grad_.rowwise().sum();
-    input_grad_.resize(input_size(), output_.cols());
-    input_grad_.noalias() = effective_.transpose() * pre_activation_grad_;
-    return input_grad_;
+    transform_.backward(logits_.value, attention_, attention_grad_, logits_.grad);
+    set_product_transposed_lhs(dx, effective_, dz);
   }
-
   template <class F>
   void visit_params(F&& f) {
-    f(weight);
-    f(attention_logits);
-    f(bias);
+    f(logits_);
   }
 
-  [[nodiscard]] const OutputBatch& output() const { return output_; }
-
-  core::Param<Scalar> weight;
-  core::Param<Scalar> attention_logits;  // A_w
-  core::Param<Scalar, Dynamic, 1> bias;
-
  private:
-  Attention attention_transform_;
-  WeightMatrix attention_;
-  WeightMatrix effective_;
-  WeightMatrix effective_grad_;
-  WeightMatrix attention_grad_;
-  InputBatch input_;
-  OutputBatch output_;
-  OutputBatch pre_activation_grad_;
-  InputBatch input_grad_;
+  Attention transform_;
+  core::Param<Scalar> logits_;  // A_w
+  Matrix<Scalar> attention_;
+  Matrix<Scalar> effective_;
+  Matrix<Scalar> effective_grad_;
+  Matrix<Scalar> attention_grad_;
+};
+
+template <class Scalar, int In, int Out, class Act, class Attention>
+class AttentionDense : public Dense<Scalar, In, Out, Act, AttentionWeightMap<Scalar, Attention>> {
+  using Map = AttentionWeightMap<Scalar, Attention>;
+  using Base = Dense<Scalar, In, Out, Act, Map>;
+
+ public:
+  explicit AttentionDense(Attention attention = {}) requires(In != Dynamic && Out != Dynamic)
+      : AttentionDense(In, Out, attention) {}
+  AttentionDense(Index inputs, Index outputs, Attention attention = {})
+      : Base(inputs, outputs, Map(attention)) {}
+
+  [[nodiscard]] const Attention& attention_transform() const {
+    return this->weight_map().transform();
+  }
+  // A_w, the trainable matrix the attention is computed from.
+  [[nodiscard]] core::Param<Scalar>& attention_logits() {
+    return this->mutable_weight_map().logits();
+  }
+  [[nodiscard]] const core::Param<Scalar>& attention_logits() const {
+    return this->weight_map().logits();
+  }
+  // The attention matrix A for the current A_w.
+  [[nodiscard]] Matrix<Scalar> attention() const { return this->weight_map().attention(); }
+  // A ⊙ W, the weights the layer applies (for the sparsity metrics).
+  [[nodiscard]] Matrix<Scalar> effective_weight() const {
+    return attention().cwiseProduct(this->weight.value);
+  }
 };
 
 template <class Scalar, int In = Dynamic, int Out = Dynamic, class Act = Identity>
