@@ -84,6 +84,16 @@ foreach(study sparse_walker darts_walker)
   endif()
 endforeach()
 
+# darts_quadrotor: random search spends the supernet search's env steps; the spread cells are
+# the same for every seed; finished methods are skipped (darts_quadrotor/test_study.sh).
+if(NASRL_BUILD_TESTS AND TARGET darts_quadrotor)
+  add_test(NAME darts_quadrotor_study
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/darts_quadrotor/test_study.sh
+                   $<TARGET_FILE:darts_quadrotor> ${CMAKE_CURRENT_BINARY_DIR}/darts_quadrotor_study)
+  set_tests_properties(darts_quadrotor_study PROPERTIES
+                       PASS_REGULAR_EXPRESSION "spends equal env steps and skips what is done")
+endif()
+
 # darts_walker: a finished method of a seed is not run again when the study is started again.
 if(NASRL_BUILD_TESTS AND TARGET darts_walker)
   set(nasrl_darts_out ${CMAKE_CURRENT_BINARY_DIR}/darts_walker_skip)

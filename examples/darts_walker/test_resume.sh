@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A darts_walker study stopped by SIGTERM during the supernet search, or killed (SIGKILL) a moment
 # after its first checkpoint, and started again ends with the α curves, cell and results of the
-# same study done in one go (wall-clock seconds aside).
+# same study done in one go (wall-clock and CPU seconds aside).
 #   test_resume.sh DARTS_WALKER WORK_DIR
 set -euo pipefail
 program=$1
@@ -35,10 +35,11 @@ straight=$work/straight/seed_1
 for other in "$work/stopped/seed_1" "$work/killed/seed_1"; do
   cmp "$straight/alpha_weights.csv" "$other/alpha_weights.csv"
   cmp "$straight/cell.txt" "$other/cell.txt"
-  diff <(grep -v '"seconds"' "$straight/darts.json") <(grep -v '"seconds"' "$other/darts.json")
-  for log in darts_search_train.csv darts_retrain_train.csv; do
+  diff <(grep -vE '"(cpu_)?seconds"' "$straight/darts.json") <(grep -vE '"(cpu_)?seconds"' "$other/darts.json")
+  for log in darts_search_train darts_retrain_train; do
     # The same iterations, once each (the timing columns differ between sittings).
-    diff <(cut -d, -f1,2,4 "$straight/$log") <(cut -d, -f1,2,4 "$other/$log")
+    diff <(cut -d, -f1,2,4 "$straight/$log.csv") <(cut -d, -f1,2,4 "$other/$log.csv")
+    diff <(cut -d, -f1 "$straight/${log}_time.csv") <(cut -d, -f1 "$other/${log}_time.csv")
   done
 done
 echo "resumed study equals the uninterrupted one"

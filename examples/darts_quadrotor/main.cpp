@@ -1,0 +1,66 @@
+// darts_quadrotor — the RL-DARTS study of darts_walker (examples/common/darts_study.hpp) on the
+// Bullet quadrotor, by default tracking chained random Bézier curves (seed 000 §IV-D's real-robot
+// task): a task on which the architecture matters at the search budget, where the walker's every
+// reasonable cell walks (docs/darts.md). Returns and the distance to the moving goal over the
+// last 5 s are of 15 s evaluation episodes; training episodes are --train-episode-seconds long.
+//   darts_quadrotor --methods cells mlp --seeds 1 2 3 --out out/dq   (does architecture matter?)
+//   darts_quadrotor --methods darts random --seeds 1 2 3 --out out/dq
+//   darts_quadrotor --summarize --out out/dq
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "../common/darts_study.hpp"
+#include "../common/quad_robustness.hpp"
+#include "nasrl/env/bullet/quadrotor.hpp"
+
+namespace {
+
+using namespace nasrl;
+
+struct QuadrotorTask {
+  using Env = env::bullet::Quadrotor;
+  static constexpr const char* program = "darts_quadrotor";
+  int default_eval_episodes = 100;
+  env::bullet::QuadrotorConfig train_env, eval_env;
+  std::string scenario = "bezier";
+  // Short training episodes (truncated, bootstrapped) for many starts per iteration, as in
+  // ppo_quadrotor; evaluation keeps the 15 s episode.
+  double train_episode_seconds = 2.0;
+
+  rl::PpoConfig ppo_defaults() const { return {}; }  // the quadrotor's PPO settings
+  void add_options(CLI::App& app) {
+    app.add_option("--scenario", scenario, "static_goal, dynamic_goal, lissajous or bezier")
+        ->capture_default_str();
+    app.add_option("--train-episode-seconds", train_episode_seconds,
+                   "length of training episodes (evaluation episodes stay 15 s)")
+        ->capture_default_str();
+  }
+  void finish_options() {
+    eval_env = env::bullet::QuadrotorConfig::only(env::bullet::parse_scenario(scenario));
+    train_env = eval_env;
+    train_env.episode_seconds = train_episode_seconds;
+  }
+  static std::map<std::string, double> metrics(const std::vector<Env::Info>& infos) {
+    return nasrl_examples::hover_metrics(infos);
+  }
+  nlohmann::json env_json() const {
+    return {{"env", "quadrotor"},
+            {"scenario", scenario},
+            {"train_episode_seconds", train_episode_seconds},
+            {"eval_episode_seconds", eval_env.episode_seconds}};
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return nasrl_examples::darts_study::run_study(
+      argc, argv, QuadrotorTask{},
+      "RL-DARTS on the Bullet quadrotor (default: Bézier tracking): supernet search with PPO, "
+      "discretisation, retraining; against a fixed MLP and random search with the same env steps.");
+}

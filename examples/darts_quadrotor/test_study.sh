@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# A small darts_quadrotor study of two seeds: random search trains exactly the supernet search's
+# env steps (search / candidate steps candidates), the spread cells are the same for both seeds
+# and summarised, and a finished method is skipped when the study is started again.
+#   test_study.sh DARTS_QUADROTOR WORK_DIR
+set -euo pipefail
+program=$1
+work=$2
+rm -rf "$work"
+args=(--methods darts random cells --seeds 1 2 --search-steps 4096 --candidate-steps 1024
+      --retrain-steps 1024 --spread-cells 2 --num-envs 4 --rollout-steps 256 --minibatches 2
+      --epochs 1 --eval-episodes 2 --env-threads 1 --progress false --out "$work")
+"$program" "${args[@]}" > "$work.first.log" 2>&1
+json() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
+for seed in 1 2; do
+  dir=$work/seed_$seed
+  [[ $(json "$dir/random.json" "d['candidates']") == 4 ]] || { echo "seed $seed: not 4 candidates"; exit 1; }
+  search=$(json "$dir/darts.json" "d['search']['env_steps']")
+  random=$(json "$dir/random.json" "d['search']['env_steps']")
+  [[ $search == 4096 && $random == 4096 ]] ||
+    { echo "seed $seed: supernet search $search and random search $random env steps, expected 4096"; exit 1; }
+  [[ -f $dir/cells/cell_0.json && -f $dir/cells/cell_1.json ]] || { echo "seed $seed: cells missing"; exit 1; }
+done
+cmp <(json "$work/seed_1/cells/cell_1.json" "d['retrain']['arch']") \
+    <(json "$work/seed_2/cells/cell_1.json" "d['retrain']['arch']")
+grep -q "Spread over the 2 cells trained with all 2 seeds" "$work/table.md" ||
+  { echo "table.md has no spread line"; exit 1; }
+"$program" "${args[@]}" > "$work.second.log" 2>&1
+for method in darts random cells; do
+  grep -q "$method of seed 2 is done, skipped" "$work.second.log" ||
+    { echo "$method of seed 2 was run again"; exit 1; }
+done
+echo "the study spends equal env steps and skips what is done"
