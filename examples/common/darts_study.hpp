@@ -2,7 +2,7 @@
 // The RL-DARTS study (seed 001 §3, docs/darts.md) on any environment, written once for
 // darts_walker and darts_quadrotor. A Task names the environment and how it is judged:
 //   using Env;  static constexpr const char* program;  typename Env::Config train_env, eval_env;
-//   int default_eval_episodes;  rl::PpoConfig ppo_defaults() const;
+//   void study_defaults(Options&) const;  rl::PpoConfig ppo_defaults() const;
 //   void add_options(CLI::App&);  void finish_options();  (after parsing: derive eval_env)
 //   static std::map<std::string, double> metrics(const std::vector<typename Env::Info>&);
 //   nlohmann::json env_json() const;
@@ -45,7 +45,7 @@ int run_study(int argc, char** argv, Task task, const std::string& description) 
   nasrl::rl::PpoConfig config = task.ppo_defaults();
   Options options;
   options.out = std::string("out/") + task.program;
-  options.eval_episodes = task.default_eval_episodes;
+  task.study_defaults(options);
   CLI::App app{description};
   app.add_option("--seeds", options.seeds, "run seeds (override --seed)")->capture_default_str();
   app.add_option("--methods", options.methods,
@@ -104,7 +104,18 @@ int run_study(int argc, char** argv, Task task, const std::string& description) 
     const fs::path out = options.out;
     fs::create_directories(out);
     if (!options.summarize) {
-      write_json(out / "task.json", task.env_json());
+      write_json(out / "study.json", {{"task", task.env_json()},
+                                      {"width", options.width},
+                                      {"cells", options.num_cells},
+                                      {"cell_inputs", options.num_inputs},
+                                      {"keep", options.keep},
+                                      {"temperature", options.temperature},
+                                      {"search_steps", options.search_steps},
+                                      {"retrain_steps", options.retrain_steps},
+                                      {"candidate_steps", options.candidate_steps},
+                                      {"random_budget", options.random_budget},
+                                      {"spread_cells", options.spread_cells},
+                                      {"eval_episodes", options.eval_episodes}});
       for (std::uint64_t seed : options.seeds) {
         const fs::path dir = out / ("seed_" + std::to_string(seed));
         fs::create_directories(dir);

@@ -1,8 +1,9 @@
 // darts_quadrotor — the RL-DARTS study of darts_walker (examples/common/darts_study.hpp) on the
 // Bullet quadrotor, by default tracking chained random Bézier curves (seed 000 §IV-D's real-robot
-// task): a task on which the architecture matters at the search budget, where the walker's every
-// reasonable cell walks (docs/darts.md). Returns and the distance to the moving goal over the
-// last 5 s are of 15 s evaluation episodes; training episodes are --train-episode-seconds long.
+// task) with cells of width 4: a task on which the architecture matters at the search budget,
+// where on the walker every reasonable cell walks (docs/darts.md). Returns and the distance to the
+// moving goal over the last 5 s are of 15 s evaluation episodes; training episodes are
+// --train-episode-seconds long.
 //   darts_quadrotor --methods cells mlp --seeds 1 2 3 --out out/dq   (does architecture matter?)
 //   darts_quadrotor --methods darts random --seeds 1 2 3 --out out/dq
 //   darts_quadrotor --summarize --out out/dq
@@ -25,13 +26,22 @@ using namespace nasrl;
 struct QuadrotorTask {
   using Env = env::bullet::Quadrotor;
   static constexpr const char* program = "darts_quadrotor";
-  int default_eval_episodes = 100;
   env::bullet::QuadrotorConfig train_env, eval_env;
   std::string scenario = "bezier";
   // Short training episodes (truncated, bootstrapped) for many starts per iteration, as in
   // ppo_quadrotor; evaluation keeps the 15 s episode.
   double train_episode_seconds = 2.0;
 
+  // docs/darts.md's quadrotor study: cells of width 4 (the size nasrl exports; seed 000's pick
+  // had 4 neurons), where tracking is short of capacity and the ops matter; every training 10 M
+  // env steps; random search's 10 candidates 1 M each, the supernet search's 10 M.
+  void study_defaults(nasrl_examples::darts_study::Options& options) const {
+    options.width = 4;
+    options.search_steps = 10'000'000;
+    options.retrain_steps = 10'000'000;
+    options.candidate_steps = 1'000'000;
+    options.eval_episodes = 100;
+  }
   rl::PpoConfig ppo_defaults() const { return {}; }  // the quadrotor's PPO settings
   void add_options(CLI::App& app) {
     app.add_option("--scenario", scenario, "static_goal, dynamic_goal, lissajous or bezier")

@@ -30,9 +30,10 @@ using namespace nasrl;
 struct WalkerTask {
   using Env = env::bullet::Walker;
   static constexpr const char* program = "darts_walker";
-  int default_eval_episodes = 10;
   env::bullet::WalkerConfig train_env, eval_env;
 
+  void study_defaults(nasrl_examples::darts_study::Options&) const {
+  }  // docs/darts.md's walker study
   rl::PpoConfig ppo_defaults() const {
     rl::PpoConfig config;
     config.num_envs = 16;
