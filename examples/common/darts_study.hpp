@@ -104,23 +104,23 @@ int run_study(int argc, char** argv, Task task, const std::string& description) 
     const fs::path out = options.out;
     fs::create_directories(out);
     if (!options.summarize) {
-      write_json(out / "study.json", {{"task", task.env_json()},
-                                      {"width", options.width},
-                                      {"cells", options.num_cells},
-                                      {"cell_inputs", options.num_inputs},
-                                      {"keep", options.keep},
-                                      {"temperature", options.temperature},
-                                      {"search_steps", options.search_steps},
-                                      {"retrain_steps", options.retrain_steps},
-                                      {"candidate_steps", options.candidate_steps},
-                                      {"random_budget", options.random_budget},
-                                      {"spread_cells", options.spread_cells},
-                                      {"eval_episodes", options.eval_episodes}});
       for (std::uint64_t seed : options.seeds) {
         const fs::path dir = out / ("seed_" + std::to_string(seed));
         fs::create_directories(dir);
         config.seed = seed;
         nasrl::rl::save_config(config, dir / "config.json");
+        write_json(dir / "study.json", {{"task", task.env_json()},
+                                        {"width", options.width},
+                                        {"cells", options.num_cells},
+                                        {"cell_inputs", options.num_inputs},
+                                        {"keep", options.keep},
+                                        {"temperature", options.temperature},
+                                        {"search_steps", options.search_steps},
+                                        {"retrain_steps", options.retrain_steps},
+                                        {"candidate_steps", options.candidate_steps},
+                                        {"random_budget", options.random_budget},
+                                        {"spread_cells", options.spread_cells},
+                                        {"eval_episodes", options.eval_episodes}});
         for (const auto& method : options.methods) {
           if (finished(method, dir, options)) {
             std::cerr << task.program << ": " << method << " of seed " << seed

@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "nasrl/core/error.hpp"
 #include "nasrl/nn/darts/op.hpp"
 #include "nasrl/nn/darts/random_search.hpp"
@@ -53,8 +55,10 @@ inline nlohmann::json to_json(const std::string& method, const Outcome& o,
           {"arch", arch}};
 }
 
+// Through a temporary file of this process: a reader never sees half a file, and processes that
+// run other methods of the same seed do not share the temporary.
 inline void write_json(const fs::path& path, const nlohmann::json& json) {
-  const fs::path temp = fs::path(path) += ".tmp";
+  const fs::path temp = fs::path(path) += ".tmp" + std::to_string(::getpid());
   std::ofstream(temp) << json.dump(2) << "\n";
   fs::rename(temp, path);
 }

@@ -125,16 +125,17 @@ Outcome train(const Task& task, Policy& policy, const std::string& name,
                                              nasrl::core::Rng(trainer_seed), name);
   const fs::path time_log = time_log_of(phase.csv);
   PhaseClock clock;
-  if (!config.checkpoint.empty() && fs::exists(config.checkpoint)) {
+  const bool resumed = !config.checkpoint.empty() && fs::exists(config.checkpoint);
+  if (resumed) {
     trainer.load_checkpoint(config.checkpoint);
     keep_rows_up_to(phase.csv, trainer.iteration());
     clock = resume_clock(time_log, trainer.iteration());
     on_resume(trainer);
     std::cerr << task.program << ": " << name << " resumed from " << config.checkpoint << " at "
               << trainer.env_steps() << " env steps\n";
-  } else if (phase.checkpointed) {
-    write_text(time_log, "iteration,wall_seconds,cpu_seconds\n");
   }
+  if (phase.checkpointed && (!resumed || !fs::exists(time_log)))  // a new run, or an older study's
+    write_text(time_log, "iteration,wall_seconds,cpu_seconds\n");
   std::ofstream times;
   if (phase.checkpointed) times.open(time_log, std::ios::app);
   trainer.train(steps, [&](const nasrl::rl::IterationStats& stats) {
