@@ -275,7 +275,8 @@ inline void plot_alpha(const fs::path& alpha, std::uint64_t seed, const fs::path
 
 }  // namespace detail
 
-// Tables and plots from every seed_<s> folder of `out`.
+// Tables and plots from every seed_<s> folder of `out` (`eval_episodes`: what the text says when no
+// seed folder has a study.json).
 inline void summarize(const std::string& program, int eval_episodes, const fs::path& out) {
   std::vector<std::pair<std::uint64_t, fs::path>> seeds;
   for (const auto& entry : fs::directory_iterator(out))
@@ -331,6 +332,11 @@ inline void summarize(const std::string& program, int eval_episodes, const fs::p
     md << "\nRandom search trained " << format(candidates, 1) << " candidates per seed ("
        << std::lround(candidate_steps.front()) << " env steps each) within the supernet search's "
        << (random_budget == "steps" ? "env steps" : "wall-clock") << ".\n";
+  for (const auto& [seed, dir] : seeds)  // the runs' own setting, not this command's default
+    if (fs::exists(dir / "study.json")) {
+      eval_episodes = read_json(dir / "study.json")["eval_episodes"].get<int>();
+      break;
+    }
   md << "\nReturns: deterministic policy, " << eval_episodes
      << " evaluation episodes per policy (the same start states for every method and seed); the "
         "darts supernet row is the supernet itself before discretisation.\n";

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A small darts_quadrotor study of two seeds: random search trains exactly the supernet search's
 # env steps (search / candidate steps candidates), the spread cells are the same for both seeds
-# and summarised, and a finished method is skipped when the study is started again.
+# and summarised, a finished method is skipped when the study is started again, and --summarize
+# alone reports the runs' own settings.
 #   test_study.sh DARTS_QUADROTOR WORK_DIR
 set -euo pipefail
 program=$1
@@ -30,4 +31,7 @@ for method in darts random cells; do
   grep -q "$method of seed 2 is done, skipped" "$work.second.log" ||
     { echo "$method of seed 2 was run again"; exit 1; }
 done
+"$program" --summarize --out "$work" > /dev/null 2>&1  # without the study's flags
+grep -q "2 evaluation episodes per policy" "$work/table.md" ||
+  { echo "--summarize did not take the runs' evaluation episodes"; exit 1; }
 echo "the study spends equal env steps and skips what is done"
