@@ -1,9 +1,8 @@
 // darts_quadrotor — the RL-DARTS study of darts_walker (examples/common/darts_study.hpp) on the
-// Bullet quadrotor, by default tracking chained random Bézier curves (seed 000 §IV-D's real-robot
-// task) with cells of width 4: a task on which the architecture matters at the search budget,
-// where on the walker every reasonable cell walks (docs/darts.md). Returns and the distance to the
-// moving goal over the last 5 s are of 15 s evaluation episodes; training episodes are
-// --train-episode-seconds long.
+// Bullet quadrotor; by default docs/darts.md's hover study with cells of width 4 (164-284
+// parameters, the size nasrl exports to the Crazyflie). Returns, the distance to the goal over
+// the last 5 s and the crash rate are of 15 s evaluation episodes; training episodes are
+// --train-episode-seconds long. --scenario bezier (or lissajous) tracks a moving goal.
 //   darts_quadrotor --methods cells mlp --seeds 1 2 3 --out out/dq   (does architecture matter?)
 //   darts_quadrotor --methods darts random --seeds 1 2 3 --out out/dq
 //   darts_quadrotor --summarize --out out/dq
@@ -27,19 +26,18 @@ struct QuadrotorTask {
   using Env = env::bullet::Quadrotor;
   static constexpr const char* program = "darts_quadrotor";
   env::bullet::QuadrotorConfig train_env, eval_env;
-  std::string scenario = "bezier";
+  std::string scenario = "static_goal";
   // Short training episodes (truncated, bootstrapped) for many starts per iteration, as in
   // ppo_quadrotor; evaluation keeps the 15 s episode.
   double train_episode_seconds = 2.0;
 
-  // docs/darts.md's quadrotor study: cells of width 4 (the size nasrl exports; seed 000's pick
-  // had 4 neurons), where tracking is short of capacity and the ops matter; every training 10 M
-  // env steps; random search's 10 candidates 1 M each, the supernet search's 10 M.
+  // docs/darts.md's hover study: every training 5 M env steps; random search's 10 candidates
+  // 0.5 M each, the supernet search's 5 M; 100 evaluation episodes.
   void study_defaults(nasrl_examples::darts_study::Options& options) const {
     options.width = 4;
-    options.search_steps = 10'000'000;
-    options.retrain_steps = 10'000'000;
-    options.candidate_steps = 1'000'000;
+    options.search_steps = 5'000'000;
+    options.retrain_steps = 5'000'000;
+    options.candidate_steps = 500'000;
     options.eval_episodes = 100;
   }
   rl::PpoConfig ppo_defaults() const { return {}; }  // the quadrotor's PPO settings
@@ -71,6 +69,7 @@ struct QuadrotorTask {
 int main(int argc, char** argv) {
   return nasrl_examples::darts_study::run_study(
       argc, argv, QuadrotorTask{},
-      "RL-DARTS on the Bullet quadrotor (default: Bézier tracking): supernet search with PPO, "
-      "discretisation, retraining; against a fixed MLP and random search with the same env steps.");
+      "RL-DARTS on the Bullet quadrotor (default: hovering, width-4 cells): supernet search "
+      "with PPO, discretisation, retraining; against a fixed MLP and random search with the same "
+      "env steps.");
 }
