@@ -4,13 +4,14 @@
 // discrete cells within the supernet search's env steps, its best cell retrained like DARTS'
 // cell; (c) `--methods cells`: the spread of fixed random cells across seeds. The study code is
 // examples/common/darts_study.hpp (darts_quadrotor runs the same study on the quadrotor).
-//   darts_walker --seeds 1 2 3 --out out/darts_walker   (the study of docs/darts.md)
+//   darts_walker --methods cells darts random mlp --seeds 1 2 3 --out out/dw   (docs/darts.md)
 //   darts_walker --seeds 1 --search-steps 300000 --retrain-steps 300000 --candidate-steps 75000
 // The methods of one seed can run in separate processes (--methods); --summarize then reads every
-// seed folder and writes table.md/csv, spread.md (cells), learning_curves.png, alpha_weights.png
-// and cell.dot (first seed). A finished method of a seed is skipped; every training phase
-// checkpoints beside its CSV (every --checkpoint-every iterations and on Ctrl-C / SIGTERM, which
-// stop the study after the current iteration) and the same command resumes it bitwise.
+// seed folder and writes table.md/csv (with the cells' spread), spread.csv/png,
+// learning_curves.png, alpha_weights.png and cell.dot (first seed). A finished method of a seed is
+// skipped; every training phase checkpoints beside its CSV (every --checkpoint-every iterations and
+// on Ctrl-C / SIGTERM, which stop the study after the current iteration) and the same command
+// resumes it bitwise.
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -32,8 +33,11 @@ struct WalkerTask {
   static constexpr const char* program = "darts_walker";
   env::bullet::WalkerConfig train_env, eval_env;
 
-  void study_defaults(nasrl_examples::darts_study::Options&) const {
-  }  // docs/darts.md's walker study
+  // docs/darts.md's walker study at equal env steps (2 M search, 10 candidates of 200 k, every
+  // training 2 M): the Options defaults, judged on 100 evaluation episodes.
+  void study_defaults(nasrl_examples::darts_study::Options& options) const {
+    options.eval_episodes = 100;
+  }
   rl::PpoConfig ppo_defaults() const {
     rl::PpoConfig config;
     config.num_envs = 16;
