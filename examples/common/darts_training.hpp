@@ -99,14 +99,13 @@ inline fs::path time_log_of(const fs::path& csv) {
 // The time log's last row up to `iteration` (earlier sittings' seconds), cutting later rows.
 inline PhaseClock resume_clock(const fs::path& time_log, long iteration) {
   keep_rows_up_to(time_log, iteration);
-  std::istringstream rows(csv_rows_up_to(time_log, iteration));
-  double wall = 0, cpu = 0;
-  for (std::string line; std::getline(rows, line);) {
-    const std::size_t a = line.find(','), b = line.find(',', a + 1);
-    wall = std::stod(line.substr(a + 1, b - a - 1));
-    cpu = std::stod(line.substr(b + 1));
-  }
-  return {wall, cpu};
+  std::ifstream rows(time_log);
+  std::string line, last;
+  for (bool header = true; std::getline(rows, line); header = false)
+    if (!header && !line.empty()) last = line;
+  if (last.empty()) return {};
+  const std::size_t a = last.find(','), b = last.find(',', a + 1);
+  return {std::stod(last.substr(a + 1, b - a - 1)), std::stod(last.substr(b + 1))};
 }
 
 // PPO with `policy` from scratch (environments seeded from config.seed), resumed from the
