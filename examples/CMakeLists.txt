@@ -84,15 +84,18 @@ foreach(study sparse_walker darts_walker)
   endif()
 endforeach()
 
-# darts_quadrotor: random search spends the supernet search's env steps; the spread cells are
-# the same for every seed; finished methods are skipped (darts_quadrotor/test_study.sh).
-if(NASRL_BUILD_TESTS AND TARGET darts_quadrotor)
-  add_test(NAME darts_quadrotor_study
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/darts_quadrotor/test_study.sh
-                   $<TARGET_FILE:darts_quadrotor> ${CMAKE_CURRENT_BINARY_DIR}/darts_quadrotor_study)
-  set_tests_properties(darts_quadrotor_study PROPERTIES
-                       PASS_REGULAR_EXPRESSION "spends equal env steps and skips what is done")
-endif()
+# darts_quadrotor, darts_pendulum: random search spends the supernet search's env steps; the
+# spread cells are the same for every seed; finished methods are skipped
+# (common/test_darts_study.sh).
+foreach(study darts_quadrotor darts_pendulum)
+  if(NASRL_BUILD_TESTS AND TARGET ${study})
+    add_test(NAME ${study}_study
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/common/test_darts_study.sh
+                     $<TARGET_FILE:${study}> ${CMAKE_CURRENT_BINARY_DIR}/${study}_study)
+    set_tests_properties(${study}_study PROPERTIES
+                         PASS_REGULAR_EXPRESSION "spends equal env steps and skips what is done")
+  endif()
+endforeach()
 
 # darts_walker: a finished method of a seed is not run again when the study is started again.
 if(NASRL_BUILD_TESTS AND TARGET darts_walker)

@@ -1,6 +1,7 @@
 #pragma once
 // The RL-DARTS study (seed 001 §3, docs/darts.md) on any environment, written once for
-// darts_walker and darts_quadrotor. A Task names the environment and how it is judged:
+// darts_walker, darts_quadrotor and darts_pendulum. A Task names the environment and how it is
+// judged:
 //   using Env;  static constexpr const char* program;  typename Env::Config train_env, eval_env;
 //   void study_defaults(Options&) const;  rl::PpoConfig ppo_defaults() const;
 //   void add_options(CLI::App&);  void finish_options();  (after parsing: derive eval_env)

@@ -105,8 +105,13 @@ inline std::string format(const std::vector<double>& values, int precision) {
   const MeanStd m = mean_std(values);
   std::ostringstream text;
   text << std::fixed << std::setprecision(precision) << m.mean;
-  if (m.std > 0) text << " ± " << m.std;
+  if (m.std * std::pow(10.0, precision) >= 0.5) text << " ± " << m.std;  // not a rounding's ± 0
   return text.str();
+}
+
+// Seconds to a tenth below 100 s (Pendulum trainings take one or two), whole above.
+inline std::string format_seconds(const std::vector<double>& values) {
+  return format(values, mean_std(values).mean < 100 ? 1 : 0);
 }
 
 namespace detail {
@@ -322,7 +327,7 @@ inline void summarize(const std::string& program, int eval_episodes, const fs::p
     const MeanStd r = mean_std(row.returns);
     md << "| " << method << " | " << format(row.params, 0) << " | " << format(row.returns, 1)
        << " |" << detail::metric_cells(row, names) << " " << format(row.steps, 0) << " | "
-       << format(row.seconds, 0) << " | " << format(row.cpu_seconds, 0) << " | "
+       << format_seconds(row.seconds) << " | " << format_seconds(row.cpu_seconds) << " | "
        << row.returns.size() << " |\n";
     csv << method << ',' << mean_std(row.params).mean << ',' << r.mean << ',' << r.std << ','
         << mean_std(row.steps).mean << ',' << mean_std(row.seconds).mean << ','

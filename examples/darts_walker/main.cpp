@@ -3,7 +3,8 @@
 // retraining that cell from scratch; against (a) the fixed 64-64 MLP and (b) random search over
 // discrete cells within the supernet search's env steps, its best cell retrained like DARTS'
 // cell; (c) `--methods cells`: the spread of fixed random cells across seeds. The study code is
-// examples/common/darts_study.hpp (darts_quadrotor runs the same study on the quadrotor).
+// examples/common/darts_study.hpp (darts_quadrotor and darts_pendulum run it on the quadrotor and
+// Pendulum).
 //   darts_walker --methods cells darts random mlp --seeds 1 2 3 --out out/dw   (docs/darts.md)
 //   darts_walker --seeds 1 --search-steps 300000 --retrain-steps 300000 --candidate-steps 75000
 // The methods of one seed can run in separate processes (--methods); --summarize then reads every

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# A small darts_quadrotor study of two seeds: random search trains exactly the supernet search's
-# env steps (search / candidate steps candidates), the spread cells are the same for both seeds
-# and summarised, a finished method is skipped when the study is started again, and --summarize
+# A small study of two seeds (darts_quadrotor, darts_pendulum): random search trains exactly the
+# supernet search's env steps (search / candidate steps candidates), the spread cells are the same
+# for both seeds and summarised, a finished method is skipped when the study is started again, and --summarize
 # alone reports the runs' own settings.
-#   test_study.sh DARTS_QUADROTOR WORK_DIR
+#   test_darts_study.sh DARTS_PROGRAM WORK_DIR
 set -euo pipefail
 program=$1
 work=$2
