@@ -29,9 +29,14 @@ if(NOT NASRL_MAIN_JOB_GHN_FEATURES MATCHES "^[1-9][0-9]*$")
   message(FATAL_ERROR "NASRL_MAIN_JOB_GHN_FEATURES = '${NASRL_MAIN_JOB_GHN_FEATURES}', expected a "
                       "positive whole number (128 = the HyperPPO reference)")
 endif()
+# And its observation: with ON the policies also see the integral of the position error
+# (env::bullet::QuadrotorWithErrorIntegral, 21 inputs instead of 18).
+option(NASRL_MAIN_JOB_ERROR_INTEGRAL
+       "hyperppo_quadrotor: the policies also observe the integral of the position error" OFF)
 if(TARGET hyperppo_quadrotor)
   target_compile_definitions(hyperppo_quadrotor
-                             PRIVATE NASRL_MAIN_JOB_GHN_FEATURES=${NASRL_MAIN_JOB_GHN_FEATURES})
+                             PRIVATE NASRL_MAIN_JOB_GHN_FEATURES=${NASRL_MAIN_JOB_GHN_FEATURES}
+                                     NASRL_MAIN_JOB_ERROR_INTEGRAL=$<BOOL:${NASRL_MAIN_JOB_ERROR_INTEGRAL}>)
 endif()
 
 # The main job checks its flags before it trains: a bad value gets an error naming the flag.
@@ -56,6 +61,16 @@ if(NASRL_BUILD_TESTS AND TARGET hyperppo_quadrotor)
   nasrl_main_job_flag_test(robust_distance_without_airframes
                            "--robust-distance 0.3 with --airframes 0, expected airframes"
                            --robust-distance 0.3 --airframes 0)
+endif()
+
+# ppo_quadrotor --error-integral: the policy and its C export read 21 observations.
+if(NASRL_BUILD_TESTS AND TARGET ppo_quadrotor)
+  add_test(NAME ppo_quadrotor_observes_error_integral
+           COMMAND ppo_quadrotor --error-integral --steps 2048 --num-envs 8 --rollout-steps 256
+                   --eval-episodes 2 --progress false
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/ppo_quadrotor_error_integral)
+  set_tests_properties(ppo_quadrotor_observes_error_integral PROPERTIES
+                       PASS_REGULAR_EXPRESSION "\"observation_size\": 21")
 endif()
 
 # export_policy on the committed 8-neuron hover policy: the headers, then one airframe.

@@ -56,20 +56,20 @@ inline void add_airframe_options(CLI::App& app, AirframeJudging& judging) {
 }
 
 // `policy` on `judging.airframes` airframes drawn around `nominal` as --randomize draws them;
-// prints one line per airframe and returns them with the worst and the mean as JSON.
-template <class Policy, int NormDim>
+// prints one line per airframe and returns them with the worst and the mean as JSON. E is the
+// environment the policy observes (the quadrotor, or a wrapper with its config).
+template <class E = nasrl::env::bullet::Quadrotor, class Policy, int NormDim>
 nlohmann::json judge_on_airframes(const Policy& policy,
                                   const nasrl::rl::RunningNorm<NormDim>& obs_norm,
                                   const nasrl::env::bullet::QuadrotorConfig& nominal,
                                   const AirframeJudging& judging, const std::string& label) {
-  using nasrl::env::bullet::Quadrotor;
   const auto airframes = nasrl::env::bullet::randomized_airframes(randomized(nominal),
                                                                   judging.airframes, judging.seed);
   nasrl::eval::EvalOptions options;
   options.episodes = judging.episodes_per_airframe;
   options.seed = judging.seed + 1;
-  const auto rows = nasrl::eval::evaluate_variants<Quadrotor>(policy, obs_norm, airframes, options,
-                                                              judging.threads, hover_metrics);
+  const auto rows = nasrl::eval::evaluate_variants<E>(policy, obs_norm, airframes, options,
+                                                      judging.threads, hover_metrics);
   nlohmann::json json{{"episodes_per_airframe", judging.episodes_per_airframe},
                       {"seed", judging.seed}};
   std::printf("\n%s on %d randomised airframes, %d episodes each:\n", label.c_str(),

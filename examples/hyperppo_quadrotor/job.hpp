@@ -15,6 +15,7 @@
 #include "nasrl/arch/architecture.hpp"
 #include "nasrl/core/communicator.hpp"
 #include "nasrl/env/bullet/quadrotor.hpp"
+#include "nasrl/env/bullet/quadrotor_error_integral.hpp"
 #include "nasrl/eval/selection.hpp"
 #include "nasrl/eval/table.hpp"
 #include "nasrl/nn/dynamic_mlp.hpp"
@@ -24,7 +25,13 @@
 namespace hyperppo_quadrotor {
 
 namespace fs = std::filesystem;
+// The policies' observation: the quadrotor's 18 entries, or with the build's
+// NASRL_MAIN_JOB_ERROR_INTEGRAL (CMake) also the integral of the position error (21).
+#if NASRL_MAIN_JOB_ERROR_INTEGRAL
+using Quad = nasrl::env::bullet::QuadrotorWithErrorIntegral;
+#else
 using Quad = nasrl::env::bullet::Quadrotor;
+#endif
 using Policy = nasrl::nn::DynamicMlp<float, nasrl::nn::Relu>;
 using ObsNorm = nasrl::rl::RunningNorm<Quad::obs_dim>;
 

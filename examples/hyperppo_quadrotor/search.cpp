@@ -145,7 +145,7 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
                                                 config.seed + 8000, config.env_threads};
   const auto on_airframes = [&](const Policy& policy, const ObsNorm& norm,
                                 const std::string& label) {
-    return nasrl_examples::judge_on_airframes(policy, norm, quad, judging, label);
+    return nasrl_examples::judge_on_airframes<Quad>(policy, norm, quad, judging, label);
   };
   const auto robust = [&](const nlohmann::json& judged) {
     return judged["worst"]["distance_last_5s"].get<double>() <= options.robust_distance &&

@@ -4,7 +4,9 @@
 // Outputs in --out: config.json, train.csv, learning_curve.png, results.json (deterministic
 // evaluation: mean return, distance to the goal over the last 5 s, crash rate), checkpoint.ckpt,
 // policy.ckpt (the policy and its normaliser, deploy::load_policy) and policy.h (its C export).
-// --randomize trains on randomised airframes; --airframes K also judges the policy on K of them.
+// --randomize trains on randomised airframes; --airframes K also judges the policy on K of them;
+// --error-integral adds the integral of the position error to the observation (21 entries,
+// env::bullet::QuadrotorWithErrorIntegral).
 // Data-parallel under MPI, unchanged: `mpirun -np K ppo_quadrotor --env-threads 1 ...`
 // (rank-specific environments, --steps counts all ranks, rank 0 writes the outputs).
 
@@ -21,6 +23,7 @@
 #include "nasrl/deploy/c_header.hpp"
 #include "nasrl/deploy/policy_file.hpp"
 #include "nasrl/env/bullet/quadrotor.hpp"
+#include "nasrl/env/bullet/quadrotor_error_integral.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/rl/config_json.hpp"
 #include "nasrl/rl/ppo.hpp"
@@ -33,7 +36,64 @@
 
 namespace fs = std::filesystem;
 using namespace nasrl;
-using Quad = env::bullet::Quadrotor;
+
+namespace {
+
+struct Job {
+  rl::PpoConfig config;
+  long steps = 0;
+  std::string resume;
+  int eval_episodes = 0;
+  bool randomize = false;
+  env::bullet::QuadrotorConfig train_quad, eval_quad;
+  nasrl_examples::AirframeJudging judging;
+};
+
+// Trains PPO on the quadrotor observed as E, then (rank 0) evaluates and writes the policy;
+// returns results.json's content (empty on other ranks).
+template <class E>
+nlohmann::json train_and_judge(Job job, core::Communicator& comm, const fs::path& out) {
+  const rl::PpoConfig& config = job.config;
+  env::VecEnv<E> envs(config.num_envs, core::rank_seed(config.seed, comm.rank()),
+                      config.env_threads, job.train_quad);
+  rl::Ppo<E> ppo(config, envs, core::Rng{config.seed});
+  if (comm.size() > 1) ppo.distribute(comm);
+  if (!job.resume.empty()) ppo.load_checkpoint(job.resume);
+  {
+    const nasrl_examples::StopOnSignal stop(comm.size() == 1);
+    ppo.train(job.steps, [&](const rl::IterationStats&) { stop.poll(ppo); });
+    stop.finish(ppo, "ppo_quadrotor");
+  }
+  if (!comm.is_root()) return {};  // rank 0 alone evaluates and writes the results
+
+  env::VecEnv<E> eval_envs(job.eval_episodes, config.seed + 1000, config.env_threads,
+                           job.eval_quad);
+  eval::EvalOptions options;
+  options.episodes = job.eval_episodes;
+  options.seed = config.seed + 2000;
+  const auto row = eval::evaluate_policy(ppo.policy(), eval_envs, ppo.obs_norm(), options,
+                                         nasrl_examples::hover_metrics);
+  nlohmann::json results{{"arch", row.arch},
+                         {"params", row.params},
+                         {"env_steps", ppo.env_steps()},
+                         {"mean_return", row.mean_return},
+                         {"std_return", row.std_return},
+                         {"distance_last_5s", row.metrics.at("distance_last_5s")},
+                         {"crash_rate", row.metrics.at("crash")},
+                         {"randomize", job.randomize},
+                         {"observation_size", E::obs_dim}};
+  if (job.judging.airframes > 0) {
+    job.judging.seed = config.seed + 8000;
+    job.judging.threads = config.env_threads;
+    results["airframes"] = nasrl_examples::judge_on_airframes<E>(
+        ppo.policy(), ppo.obs_norm(), job.eval_quad, job.judging, row.arch);
+  }
+  deploy::save_policy(out / "policy.ckpt", ppo.policy(), ppo.obs_norm());
+  deploy::export_c_header(ppo.policy(), ppo.obs_norm(), out / "policy.h", "quad_policy");
+  return results;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   nasrl_examples::JobCommunicator job(argc, argv);
@@ -48,7 +108,7 @@ int main(int argc, char** argv) {
   // only ~5 episode starts per iteration, and PPO did not learn to hover in 6 M steps; with 2 s
   // it hovers after ~2 M.
   double train_episode_seconds = 2.0;
-  bool randomize = false;
+  bool randomize = false, error_integral = false;
   int max_action_latency = env::bullet::QuadrotorRandomization{}.max_action_latency;
   nasrl_examples::AirframeJudging judging;
   CLI::App app{"Regular PPO with a fixed MLP policy on the Bullet quadrotor."};
@@ -70,6 +130,8 @@ int main(int argc, char** argv) {
                  "keeps the default range)")
       ->capture_default_str()
       ->check(CLI::Range(0, env::bullet::max_action_latency));
+  app.add_flag("--error-integral", error_integral,
+               "the policy also observes the clipped integral of the position error (21 entries)");
   nasrl_examples::add_airframe_options(app, judging);
   if (!nasrl_examples::load_config_flag(argc, argv, config, config_json, comm, "ppo_quadrotor"))
     return 1;
@@ -91,44 +153,15 @@ int main(int argc, char** argv) {
         }
       core::require(found, "--scenario '", scenario, "' is unknown");
     }
-    env::bullet::QuadrotorConfig train_quad = randomize ? nasrl_examples::randomized(quad) : quad;
-    train_quad.randomize.max_action_latency = max_action_latency;
-    train_quad.episode_seconds = train_episode_seconds;
-    env::VecEnv<Quad> envs(config.num_envs, core::rank_seed(config.seed, comm.rank()),
-                           config.env_threads, train_quad);
-    rl::Ppo<Quad> ppo(config, envs, core::Rng{config.seed});
-    if (comm.size() > 1) ppo.distribute(comm);
-    if (!resume.empty()) ppo.load_checkpoint(resume);
-    {
-      const nasrl_examples::StopOnSignal stop(comm.size() == 1);
-      ppo.train(steps, [&](const rl::IterationStats&) { stop.poll(ppo); });
-      stop.finish(ppo, "ppo_quadrotor");
-    }
-    if (!root) return 0;  // rank 0 alone evaluates and writes the results
-
-    env::VecEnv<Quad> eval_envs(eval_episodes, config.seed + 1000, config.env_threads, quad);
-    eval::EvalOptions options;
-    options.episodes = eval_episodes;
-    options.seed = config.seed + 2000;
-    const auto row = eval::evaluate_policy(ppo.policy(), eval_envs, ppo.obs_norm(), options,
-                                           nasrl_examples::hover_metrics);
-    nlohmann::json results{{"arch", row.arch},
-                           {"params", row.params},
-                           {"env_steps", ppo.env_steps()},
-                           {"mean_return", row.mean_return},
-                           {"std_return", row.std_return},
-                           {"distance_last_5s", row.metrics.at("distance_last_5s")},
-                           {"crash_rate", row.metrics.at("crash")},
-                           {"randomize", randomize}};
-    if (judging.airframes > 0) {
-      judging.seed = config.seed + 8000;
-      judging.threads = config.env_threads;
-      results["airframes"] =
-          nasrl_examples::judge_on_airframes(ppo.policy(), ppo.obs_norm(), quad, judging, row.arch);
-    }
+    Job run{config, steps, resume, eval_episodes, randomize, {}, quad, judging};
+    run.train_quad = randomize ? nasrl_examples::randomized(quad) : quad;
+    run.train_quad.randomize.max_action_latency = max_action_latency;
+    run.train_quad.episode_seconds = train_episode_seconds;
+    const nlohmann::json results =
+        error_integral ? train_and_judge<env::bullet::QuadrotorWithErrorIntegral>(run, comm, out)
+                       : train_and_judge<env::bullet::Quadrotor>(run, comm, out);
+    if (!root) return 0;
     std::ofstream(out / "results.json") << results.dump(2) << "\n";
-    deploy::save_policy(out / "policy.ckpt", ppo.policy(), ppo.obs_norm());
-    deploy::export_c_header(ppo.policy(), ppo.obs_norm(), out / "policy.h", "quad_policy");
     std::cout << results.dump(2) << "\n";
     const std::string script = (out / "curve.gp").string();
     std::ofstream(script) << "set terminal pngcairo size 700,450\nset output '"
