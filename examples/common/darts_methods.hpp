@@ -185,7 +185,7 @@ void run_random(const Task& task, const Options& options, const nasrl::rl::PpoCo
 }
 
 // (c): how much architecture matters on the task: --spread-cells random cells, the same for
-// every seed (drawn from spread_draw_seed), each trained --retrain-steps from weights and
+// every seed (drawn from --spread-draw-seed), each trained --retrain-steps from weights and
 // environments of the run seed; cells/cell_<i>.json per cell, cells.json when all are done.
 template <class Task>
 void run_spread_cells(const Task& task, const Options& options, const nasrl::rl::PpoConfig& config,
@@ -193,11 +193,17 @@ void run_spread_cells(const Task& task, const Options& options, const nasrl::rl:
   using Env = typename Task::Env;
   const fs::path cells = dir / "cells";
   fs::create_directories(cells);
-  const nasrl::core::Rng draws(spread_draw_seed);
+  const nasrl::core::Rng draws(options.spread_draw_seed);
   const nasrl::core::Rng weights = nasrl::core::Rng(seed).split(5);
   for (int index = 0; index < options.spread_cells; ++index) {
     const std::string name = "cell_" + std::to_string(index);
-    if (fs::exists(cells / (name + ".json"))) continue;
+    if (fs::exists(cells / (name + ".json"))) {  // done, if with the same draw of cells
+      const auto drawn = read_json(cells / (name + ".json")).value("draw_seed", std::uint64_t{0});
+      nasrl::core::require(drawn == options.spread_draw_seed, (cells / name).string(),
+                           " was drawn with --spread-draw-seed ", drawn, ", expected ",
+                           options.spread_draw_seed, " (use another --out)");
+      continue;
+    }
     nasrl::core::Rng draw = draws.split(std::uint64_t(index));
     const darts::NetworkEdges edges = random_edges<Env>(options, draw);
     nasrl::core::Rng init = weights.split(std::uint64_t(index));
@@ -211,9 +217,11 @@ void run_spread_cells(const Task& task, const Options& options, const nasrl::rl:
     write_json(
         cells / (name + ".json"),
         {{"index", index},
+         {"draw_seed", options.spread_draw_seed},
          {"retrain", to_json("spread " + name, outcome, edges_text(edges, options.num_inputs))}});
   }
-  write_json(dir / "cells.json", {{"cells", options.spread_cells}});
+  write_json(dir / "cells.json",
+             {{"cells", options.spread_cells}, {"draw_seed", options.spread_draw_seed}});
 }
 template <class Task>
 void run_mlp(const Task& task, const Options& options, const nasrl::rl::PpoConfig& config,

@@ -36,7 +36,14 @@ inline bool finished(const std::string& method, const fs::path& dir, const Optio
   const fs::path json = dir / (method + ".json");
   if (!fs::exists(json)) return false;
   if (method == "darts") return read_json(json).contains("retrain");
-  if (method == "cells") return read_json(json)["cells"].get<int>() >= options.spread_cells;
+  if (method == "cells") {
+    const auto done = read_json(json);
+    const auto drawn = done.value("draw_seed", std::uint64_t{0});
+    nasrl::core::require(drawn == options.spread_draw_seed, json.string(), ": cells drawn with ",
+                         "--spread-draw-seed ", drawn, ", expected ", options.spread_draw_seed,
+                         " (use another --out)");
+    return done["cells"].get<int>() >= options.spread_cells;
+  }
   return true;
 }
 
@@ -69,6 +76,9 @@ int run_study(int argc, char** argv, Task task, const std::string& description) 
                  "cells: random cells trained per seed (the same cells for every seed)")
       ->capture_default_str()
       ->check(CLI::Range(2, 1000));
+  app.add_option("--spread-draw-seed", options.spread_draw_seed,
+                 "cells: the seed the random cells are drawn from (not the run seed)")
+      ->capture_default_str();
   app.add_option("--alpha-lr", options.alpha_learning_rate,
                  "initial learning rate of α (follows the schedule with θ's); 0: --lr")
       ->capture_default_str();
@@ -121,6 +131,7 @@ int run_study(int argc, char** argv, Task task, const std::string& description) 
                                         {"candidate_steps", options.candidate_steps},
                                         {"random_budget", options.random_budget},
                                         {"spread_cells", options.spread_cells},
+                                        {"spread_draw_seed", options.spread_draw_seed},
                                         {"eval_episodes", options.eval_episodes}});
         for (const auto& method : options.methods) {
           if (finished(method, dir, options)) {

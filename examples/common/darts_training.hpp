@@ -31,9 +31,6 @@ using nasrl::Index;
 
 inline constexpr int cell_nodes = 4;  // I, intermediate nodes per cell (docs/design.md §7)
 using CellPolicy = darts::DiscretePolicy<float, OpSet>;
-// The cells of the spread study are drawn from this seed, not the run's, so that every run seed
-// trains the same architectures and their seed-to-seed spread can be told from the cells' spread.
-inline constexpr std::uint64_t spread_draw_seed = 0;
 
 struct Options {
   std::vector<std::uint64_t> seeds{1, 2, 3};
@@ -43,6 +40,9 @@ struct Options {
   long candidate_steps = 200'000;  // per random-search candidate
   std::string random_budget = "steps";
   int spread_cells = 8;
+  // The cells of the spread study are drawn from this seed, not the run's, so that every run seed
+  // trains the same architectures and their seed-to-seed spread can be told from the cells'.
+  std::uint64_t spread_draw_seed = 0;
   double alpha_learning_rate = 0;  // 0: the PPO learning rate
   Index width = 16;
   Index num_cells = 1;

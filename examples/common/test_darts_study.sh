@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # A small study of two seeds (darts_quadrotor, darts_pendulum): random search trains exactly the
 # supernet search's env steps (search / candidate steps candidates), the spread cells are the same
-# for both seeds and summarised, a finished method is skipped when the study is started again, and --summarize
-# alone reports the runs' own settings.
+# for both seeds and summarised, a finished method is skipped when the study is started again,
+# cells of another --spread-draw-seed are refused, and --summarize alone reports the runs' own
+# settings.
 #   test_darts_study.sh DARTS_PROGRAM WORK_DIR
 set -euo pipefail
 program=$1
@@ -31,6 +32,10 @@ for method in darts random cells; do
   grep -q "$method of seed 2 is done, skipped" "$work.second.log" ||
     { echo "$method of seed 2 was run again"; exit 1; }
 done
+if "$program" "${args[@]}" --spread-draw-seed 1 > "$work.third.log" 2>&1 ||
+   ! grep -q "drawn with --spread-draw-seed 0, expected 1" "$work.third.log"; then
+  echo "cells of another draw were mixed into the study"; exit 1
+fi
 "$program" --summarize --out "$work" > /dev/null 2>&1  # without the study's flags
 grep -q "2 evaluation episodes per policy" "$work/table.md" ||
   { echo "--summarize did not take the runs' evaluation episodes"; exit 1; }

@@ -1,7 +1,8 @@
 // darts_pendulum — the RL-DARTS study of darts_walker (examples/common/darts_study.hpp) on
-// Pendulum swing-up with narrow cells. There a cell's ops decide whether it can swing up at all
-// (a cell of skips and linear maps cannot), where on the walker and the quadrotor almost every
-// cell learned the task (docs/darts.md, "Issue 20"). Returns are of 200-step episodes.
+// Pendulum swing-up with narrow cells (width 8, one input per node). There a cell's ops decide
+// whether it can swing up at all (a cell of skips and linear maps cannot), where on the walker and
+// the quadrotor almost every cell learned the task (docs/darts.md, "Issue 20"). Returns are of
+// 200-step episodes.
 //   darts_pendulum --methods cells mlp --seeds 1 2 3 --out out/dp   (does architecture matter?)
 //   darts_pendulum --methods darts random --seeds 1 2 3 --out out/dp
 //   darts_pendulum --summarize --out out/dp
@@ -25,10 +26,13 @@ struct PendulumTask {
   static constexpr const char* program = "darts_pendulum";
   env::PendulumConfig train_env, eval_env;
 
-  // docs/darts.md's Pendulum study: width-8 cells, every training 300 k env steps; random
-  // search's 10 candidates 30 k each, the supernet search's 300 k; 100 evaluation episodes.
+  // docs/darts.md's Pendulum study: width-8 cells with one input per node (K = 1: a cell of
+  // parameter-free ops on its path cannot swing up, so more of the random cells fail than with
+  // K = 2), every training 300 k env steps; random search's 10 candidates 30 k each, the
+  // supernet search's 300 k; 100 evaluation episodes.
   void study_defaults(nasrl_examples::darts_study::Options& options) const {
     options.width = 8;
+    options.keep = 1;
     options.search_steps = 300'000;
     options.retrain_steps = 300'000;
     options.candidate_steps = 30'000;
@@ -61,7 +65,8 @@ struct PendulumTask {
 int main(int argc, char** argv) {
   return nasrl_examples::darts_study::run_study(
       argc, argv, PendulumTask{},
-      "RL-DARTS on Pendulum swing-up (default: width-8 cells): supernet search with PPO, "
+      "RL-DARTS on Pendulum swing-up (default: width-8 cells, one input per node): supernet search "
+      "with PPO, "
       "discretisation, retraining; against a fixed MLP and random search with the same env "
       "steps.");
 }
