@@ -70,7 +70,18 @@ if(NASRL_BUILD_TESTS AND TARGET ppo_quadrotor)
                    --eval-episodes 2 --progress false
                    --out ${CMAKE_CURRENT_BINARY_DIR}/ppo_quadrotor_error_integral)
   set_tests_properties(ppo_quadrotor_observes_error_integral PROPERTIES
-                       PASS_REGULAR_EXPRESSION "\"observation_size\": 21")
+                       PASS_REGULAR_EXPRESSION "\"observation_size\": 21"
+                       FIXTURES_SETUP error_integral_policy)
+  if(TARGET export_policy)  # and export_policy flies that 21-input policy on an airframe
+    add_test(NAME export_policy_flies_error_integral_policy
+             COMMAND export_policy
+                     ${CMAKE_CURRENT_BINARY_DIR}/ppo_quadrotor_error_integral/policy.ckpt
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/export_policy_error_integral --airframes 1
+                     --airframe-episodes 2 --nominal-episodes 2)
+    set_tests_properties(export_policy_flies_error_integral_policy PROPERTIES
+                         FIXTURES_REQUIRED error_integral_policy
+                         PASS_REGULAR_EXPRESSION "on 1 randomised airframes.*wrote .*quad_policy_int8.h")
+  endif()
 endif()
 
 # export_policy on the committed 8-neuron hover policy: the headers, then one airframe.

@@ -1,7 +1,8 @@
 // export_policy — from a trained policy file to the microcontroller: reads a policy.ckpt
 // (deploy::save_policy; ppo_quadrotor and hyperppo_quadrotor write one), writes its C99 header in
 // float and int8 with the flash, RAM and normaliser bytes of each, and, for a quadrotor policy,
-// flies it on the nominal airframe and on K randomised ones before anything goes to the chip.
+// flies it on the nominal airframe and on K randomised ones before anything goes to the chip
+// (18 inputs: the quadrotor's observation; 21: with the error integral).
 //   export_policy out/hyperppo_quadrotor/policy.ckpt --out firmware --name quad_policy
 //   export_policy policy.ckpt --airframes 10 --flash-budget 262144
 // Outputs in --out: NAME.h (float), NAME_int8.h, export.json (the sizes and, with --airframes,
@@ -20,12 +21,14 @@
 #include "nasrl/deploy/c_header.hpp"
 #include "nasrl/deploy/policy_file.hpp"
 #include "nasrl/env/bullet/quadrotor.hpp"
+#include "nasrl/env/bullet/quadrotor_error_integral.hpp"
 #include "nasrl/env/vec_env.hpp"
 #include "nasrl/eval/evaluate.hpp"
 
 namespace fs = std::filesystem;
 using namespace nasrl;
 using Quad = env::bullet::Quadrotor;
+using QuadWithIntegral = env::bullet::QuadrotorWithErrorIntegral;
 
 namespace {
 
@@ -36,6 +39,27 @@ nlohmann::json report_json(const deploy::ExportReport& report, const fs::path& p
           {"normaliser_bytes", report.normaliser_bytes},
           {"flash_bytes", report.flash_bytes},
           {"stack_bytes", report.stack_bytes}};
+}
+
+// The check flights: the policy, observing the quadrotor as E, on the nominal airframe and on
+// judging.airframes randomised ones; adds "nominal" and "airframes" to `results`.
+template <class E>
+void check_flights(const deploy::PolicyFile& file, const nasrl_examples::AirframeJudging& judging,
+                   int nominal_episodes, nlohmann::json& results) {
+  const auto quad = env::bullet::QuadrotorConfig::only(env::bullet::Scenario::static_goal);
+  env::VecEnv<E> envs(nominal_episodes, judging.seed, judging.threads, quad);
+  eval::EvalOptions options;
+  options.episodes = nominal_episodes;
+  options.seed = judging.seed + 1;
+  const auto nominal = eval::evaluate_policy(file.policy, envs, file.obs_norm, options,
+                                             nasrl_examples::hover_metrics);
+  std::printf("nominal airframe, %d episodes: %.3f m, %.1f %% crashes\n", nominal_episodes,
+              nominal.metrics.at("distance_last_5s"), 100.0 * nominal.metrics.at("crash"));
+  results["nominal"] = {{"episodes", nominal_episodes},
+                        {"distance_last_5s", nominal.metrics.at("distance_last_5s")},
+                        {"crash", nominal.metrics.at("crash")}};
+  results["airframes"] = nasrl_examples::judge_on_airframes<E>(file.policy, file.obs_norm, quad,
+                                                               judging, results["arch"]);
 }
 
 }  // namespace
@@ -87,26 +111,18 @@ int main(int argc, char** argv) {
                 results["float"]["normaliser_bytes"].get<std::size_t>(),
                 results["float"]["stack_bytes"].get<std::size_t>());
 
-    const bool quadrotor_policy =
-        file.policy.input_size() == Quad::obs_dim && file.policy.output_size() == Quad::act_dim;
     if (judging.airframes > 0) {
-      core::require(quadrotor_policy, "--airframes: the policy maps ", file.policy.input_size(),
-                    " inputs to ", file.policy.output_size(), " outputs, expected a quadrotor's ",
-                    Quad::obs_dim, " to ", Quad::act_dim);
-      const auto quad = env::bullet::QuadrotorConfig::only(env::bullet::Scenario::static_goal);
-      env::VecEnv<Quad> envs(nominal_episodes, judging.seed, judging.threads, quad);
-      eval::EvalOptions options;
-      options.episodes = nominal_episodes;
-      options.seed = judging.seed + 1;
-      const auto nominal = eval::evaluate_policy(file.policy, envs, file.obs_norm, options,
-                                                 nasrl_examples::hover_metrics);
-      std::printf("nominal airframe, %d episodes: %.3f m, %.1f %% crashes\n", nominal_episodes,
-                  nominal.metrics.at("distance_last_5s"), 100.0 * nominal.metrics.at("crash"));
-      results["nominal"] = {{"episodes", nominal_episodes},
-                            {"distance_last_5s", nominal.metrics.at("distance_last_5s")},
-                            {"crash", nominal.metrics.at("crash")}};
-      results["airframes"] = nasrl_examples::judge_on_airframes(file.policy, file.obs_norm, quad,
-                                                                judging, results["arch"]);
+      const Index inputs = file.policy.input_size();
+      core::require((inputs == Quad::obs_dim || inputs == QuadWithIntegral::obs_dim) &&
+                        file.policy.output_size() == Quad::act_dim,
+                    "--airframes: the policy maps ", inputs, " inputs to ",
+                    file.policy.output_size(), " outputs, expected a quadrotor's ", Quad::obs_dim,
+                    " (or ", QuadWithIntegral::obs_dim, " with the error integral) to ",
+                    Quad::act_dim);
+      if (inputs == Quad::obs_dim)
+        check_flights<Quad>(file, judging, nominal_episodes, results);
+      else
+        check_flights<QuadWithIntegral>(file, judging, nominal_episodes, results);
     }
     nasrl_examples::write_text(out / "export.json", results.dump(2) + "\n");
     std::printf("wrote %s, %s and %s\n", float_path.c_str(), int8_path.c_str(),
