@@ -184,6 +184,17 @@ void run_random(const Task& task, const Options& options, const nasrl::rl::PpoCo
        {"budget_seconds", budget_seconds}});
 }
 
+// A spread cell's (or cells.json's) record, checked to be of this run's --spread-draw-seed: a
+// study folder holds one draw of cells (records from before the flag are of draw 0).
+inline nlohmann::json read_cells_record(const fs::path& json, const Options& options) {
+  nlohmann::json record = read_json(json);
+  const auto drawn = record.value("draw_seed", std::uint64_t{0});
+  nasrl::core::require(drawn == options.spread_draw_seed, json.string(),
+                       ": cells drawn with --spread-draw-seed ", drawn, ", expected ",
+                       options.spread_draw_seed, " (use another --out)");
+  return record;
+}
+
 // (c): how much architecture matters on the task: --spread-cells random cells, the same for
 // every seed (drawn from --spread-draw-seed), each trained --retrain-steps from weights and
 // environments of the run seed; cells/cell_<i>.json per cell, cells.json when all are done.
@@ -198,10 +209,7 @@ void run_spread_cells(const Task& task, const Options& options, const nasrl::rl:
   for (int index = 0; index < options.spread_cells; ++index) {
     const std::string name = "cell_" + std::to_string(index);
     if (fs::exists(cells / (name + ".json"))) {  // done, if with the same draw of cells
-      const auto drawn = read_json(cells / (name + ".json")).value("draw_seed", std::uint64_t{0});
-      nasrl::core::require(drawn == options.spread_draw_seed, (cells / name).string(),
-                           " was drawn with --spread-draw-seed ", drawn, ", expected ",
-                           options.spread_draw_seed, " (use another --out)");
+      read_cells_record(cells / (name + ".json"), options);
       continue;
     }
     nasrl::core::Rng draw = draws.split(std::uint64_t(index));

@@ -36,14 +36,8 @@ inline bool finished(const std::string& method, const fs::path& dir, const Optio
   const fs::path json = dir / (method + ".json");
   if (!fs::exists(json)) return false;
   if (method == "darts") return read_json(json).contains("retrain");
-  if (method == "cells") {
-    const auto done = read_json(json);
-    const auto drawn = done.value("draw_seed", std::uint64_t{0});
-    nasrl::core::require(drawn == options.spread_draw_seed, json.string(), ": cells drawn with ",
-                         "--spread-draw-seed ", drawn, ", expected ", options.spread_draw_seed,
-                         " (use another --out)");
-    return done["cells"].get<int>() >= options.spread_cells;
-  }
+  if (method == "cells")
+    return read_cells_record(json, options)["cells"].get<int>() >= options.spread_cells;
   return true;
 }
 
