@@ -58,6 +58,9 @@ if(NASRL_BUILD_TESTS AND TARGET hyperppo_quadrotor)
   nasrl_main_job_flag_test(finetune_arch "--finetune-archs: .*\"8-x\"" --finetune-archs 8-x)
   nasrl_main_job_flag_test(airframes "--airframes -1, expected >= 0" --airframes -1)
   nasrl_main_job_flag_test(negative_envs "VecEnv: n = -3 environments, expected 1" --envs -3)
+  nasrl_main_job_flag_test(negative_finetune_episode_seconds
+                           "--finetune-episode-seconds -1, expected a duration > 0, or 0"
+                           --finetune-episode-seconds -1)
   nasrl_main_job_flag_test(robust_distance_without_airframes
                            "--robust-distance 0.3 with --airframes 0, expected airframes"
                            --robust-distance 0.3 --airframes 0)
@@ -91,7 +94,13 @@ if(NASRL_BUILD_TESTS AND TARGET export_policy)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/export_policy_test --airframes 1
                    --airframe-episodes 2 --nominal-episodes 2)
   set_tests_properties(export_policy_writes_headers PROPERTIES
-                       PASS_REGULAR_EXPRESSION "on 1 randomised airframes.*wrote .*quad_policy_int8.h")
+                       PASS_REGULAR_EXPRESSION
+                       "on 1 randomised airframes.*within 0.35 m and 5 % crashes: [01] of 1 airframes.*wrote .*quad_policy_int8.h")
+  add_test(NAME export_policy_rejects_crash_limit_above_one
+           COMMAND export_policy ${PROJECT_SOURCE_DIR}/tests/deploy_flight/data/hover_8.ckpt
+                   --airframe-crash-limit 1.5)
+  set_tests_properties(export_policy_rejects_crash_limit_above_one PROPERTIES
+                       PASS_REGULAR_EXPRESSION "--airframe-crash-limit: Value 1.5 not in range")
   add_test(NAME export_policy_rejects_missing_file
            COMMAND export_policy ${CMAKE_CURRENT_BINARY_DIR}/no_such_policy.ckpt)
   set_tests_properties(export_policy_rejects_missing_file PROPERTIES

@@ -2,11 +2,13 @@
 // What the quadrotor examples share about robustness: the airframe randomisation that
 // `--randomize` trains with, the hover metrics, and the judgement of a policy on K randomised
 // airframes (`--airframes K`): per airframe its hover error and crash rate, then the worst and the
-// mean over the airframes.
+// mean over the airframes, and how many airframes it flies within the limits: on many airframes
+// (a fresh set of 100, say) that share estimates how often a set of 10 holds a failing one.
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <map>
@@ -15,6 +17,7 @@
 
 #include "nasrl/env/bullet/quadrotor.hpp"
 #include "nasrl/eval/evaluate.hpp"
+#include "nasrl/eval/selection.hpp"
 #include "nasrl/eval/variants.hpp"
 #include "nasrl/rl/running_norm.hpp"
 
@@ -41,6 +44,10 @@ struct AirframeJudging {
   int episodes_per_airframe = 10;
   std::uint64_t seed = 0;  // the airframes and the episodes' start states
   int threads = 2;
+  // An airframe is flown when its hover error and crash rate are within these (issue 19's
+  // sim-to-real target: 0.35 m, 5 %).
+  double distance_limit = 0.35;  // m
+  double crash_limit = 0.05;
 };
 
 // --airframes and --airframe-episodes.
@@ -53,6 +60,13 @@ inline void add_airframe_options(CLI::App& app, AirframeJudging& judging) {
                  "episodes on each randomised airframe")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--airframe-distance-limit", judging.distance_limit,
+                 "count an airframe as flown when its hover error is at most this [m]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--airframe-crash-limit", judging.crash_limit, "and its crash rate at most this")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
 }
 
 // `policy` on `judging.airframes` airframes drawn around `nominal` as --randomize draws them;
@@ -99,10 +113,19 @@ nlohmann::json judge_on_airframes(const Policy& policy,
     json["mean"][metric] = summary.mean;
     json["worst_airframe"][metric] = summary.worst_variant;
   }
+  const std::vector<nasrl::eval::MetricLimit> limits{{"distance_last_5s", judging.distance_limit},
+                                                     {"crash", judging.crash_limit}};
+  const auto flown = std::count_if(
+      rows.begin(), rows.end(), [&](const auto& row) { return nasrl::eval::within(row, limits); });
+  json["flown"] = {{"airframes", flown},
+                   {"distance_limit", judging.distance_limit},
+                   {"crash_limit", judging.crash_limit}};
   std::printf(
-      "worst: %.3f m, %.1f %% crashes; mean: %.3f m, %.1f %% crashes\n",
+      "worst: %.3f m, %.1f %% crashes; mean: %.3f m, %.1f %% crashes; flown within %.2f m and "
+      "%.0f %% crashes: %td of %d airframes\n",
       json["worst"]["distance_last_5s"].get<double>(), 100.0 * json["worst"]["crash"].get<double>(),
-      json["mean"]["distance_last_5s"].get<double>(), 100.0 * json["mean"]["crash"].get<double>());
+      json["mean"]["distance_last_5s"].get<double>(), 100.0 * json["mean"]["crash"].get<double>(),
+      judging.distance_limit, 100.0 * judging.crash_limit, flown, judging.airframes);
   return json;
 }
 

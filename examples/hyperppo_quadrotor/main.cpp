@@ -87,6 +87,9 @@ void validate(const Options& o) {
     }
   }
   positive(o.train_episode_seconds, "--train-episode-seconds", "a duration > 0");
+  core::require(std::isfinite(o.finetune_episode_seconds) && o.finetune_episode_seconds >= 0,
+                "--finetune-episode-seconds ", o.finetune_episode_seconds,
+                ", expected a duration > 0, or 0 for --train-episode-seconds");
   core::require(o.airframes >= 0, "--airframes ", o.airframes, ", expected >= 0 (0: none)");
   core::require(o.airframe_episodes >= 1, "--airframe-episodes ", o.airframe_episodes,
                 ", expected >= 1");
@@ -185,6 +188,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--train-episode-seconds", options.train_episode_seconds,
                  "length of training episodes (evaluation episodes stay 15 s)")
+      ->capture_default_str();
+  app.add_option("--finetune-episode-seconds", options.finetune_episode_seconds,
+                 "length of fine-tuning's (and its PPO baselines') training episodes "
+                 "(0: --train-episode-seconds)")
       ->capture_default_str();
   app.add_flag("--randomize", options.randomize,
                "train on a new randomised airframe per episode (mass, inertia, thrust, motors, "

@@ -141,15 +141,16 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   print_row("80 % (raw ratio)", raw_picks.at(80));
 
   // Robustness: a policy on randomised airframes (the same ones for every policy of this seed).
-  const nasrl_examples::AirframeJudging judging{options.airframes, options.airframe_episodes,
-                                                config.seed + 8000, config.env_threads};
+  nasrl_examples::AirframeJudging judging{options.airframes, options.airframe_episodes,
+                                          config.seed + 8000, config.env_threads};
+  if (options.robust_distance > 0) judging.distance_limit = options.robust_distance;
+  judging.crash_limit = options.max_crash_rate;
   const auto on_airframes = [&](const Policy& policy, const ObsNorm& norm,
                                 const std::string& label) {
     return nasrl_examples::judge_on_airframes<Quad>(policy, norm, quad, judging, label);
   };
   const auto robust = [&](const nlohmann::json& judged) {
-    return judged["worst"]["distance_last_5s"].get<double>() <= options.robust_distance &&
-           judged["worst"]["crash"].get<double>() <= options.max_crash_rate;
+    return judged["flown"]["airframes"].get<int>() == options.airframes;
   };
   const bool rule_needs_robustness = options.robust_distance > 0;
 
@@ -186,8 +187,11 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
        })}};
 
   // The export rule on the GHN's estimates, then (with --finetune-steps) on fine-tuned policies.
+  env::bullet::QuadrotorConfig tuning_quad = train_quad;
+  if (options.finetune_episode_seconds > 0)
+    tuning_quad.episode_seconds = options.finetune_episode_seconds;
   TuningJob job{config,
-                train_quad,
+                tuning_quad,
                 quad,
                 options.eval_envs,
                 staged.stages.back().episodes,
