@@ -58,9 +58,6 @@ if(NASRL_BUILD_TESTS AND TARGET hyperppo_quadrotor)
   nasrl_main_job_flag_test(finetune_arch "--finetune-archs: .*\"8-x\"" --finetune-archs 8-x)
   nasrl_main_job_flag_test(airframes "--airframes -1, expected >= 0" --airframes -1)
   nasrl_main_job_flag_test(negative_envs "VecEnv: n = -3 environments, expected 1" --envs -3)
-  nasrl_main_job_flag_test(negative_finetune_episode_seconds
-                           "--finetune-episode-seconds -1, expected a duration > 0, or 0"
-                           --finetune-episode-seconds -1)
   nasrl_main_job_flag_test(robust_distance_without_airframes
                            "--robust-distance 0.3 with --airframes 0, expected airframes"
                            --robust-distance 0.3 --airframes 0)
@@ -84,7 +81,32 @@ if(NASRL_BUILD_TESTS AND TARGET ppo_quadrotor)
     set_tests_properties(export_policy_flies_error_integral_policy PROPERTIES
                          FIXTURES_REQUIRED error_integral_policy
                          PASS_REGULAR_EXPRESSION "on 1 randomised airframes.*wrote .*quad_policy_int8.h")
+    add_test(NAME export_policy_refuses_goal_shift_for_21_inputs
+             COMMAND export_policy
+                     ${CMAKE_CURRENT_BINARY_DIR}/ppo_quadrotor_error_integral/policy.ckpt
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/export_policy_error_integral --airframes 1
+                     --goal-shift)
+    set_tests_properties(export_policy_refuses_goal_shift_for_21_inputs PROPERTIES
+                         FIXTURES_REQUIRED error_integral_policy
+                         PASS_REGULAR_EXPRESSION "--goal-shift: the policy reads 21 inputs, expected the quadrotor's 18")
   endif()
+endif()
+
+# ppo_quadrotor --init-policy: training starts from a saved policy (its widths), which must read
+# the observation that training gives it.
+if(NASRL_BUILD_TESTS AND TARGET ppo_quadrotor)
+  add_test(NAME ppo_quadrotor_starts_from_a_policy_file
+           COMMAND ppo_quadrotor --init-policy ${PROJECT_SOURCE_DIR}/tests/deploy_flight/data/hover_8.ckpt
+                   --steps 2048 --num-envs 8 --rollout-steps 256 --eval-episodes 2 --progress false
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/ppo_quadrotor_init_policy)
+  set_tests_properties(ppo_quadrotor_starts_from_a_policy_file PROPERTIES
+                       PASS_REGULAR_EXPRESSION "\"arch\": \"8\"")
+  add_test(NAME ppo_quadrotor_refuses_a_policy_of_other_inputs
+           COMMAND ppo_quadrotor --init-policy ${PROJECT_SOURCE_DIR}/tests/deploy_flight/data/hover_8.ckpt
+                   --error-integral --steps 2048 --progress false
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/ppo_quadrotor_init_policy_21)
+  set_tests_properties(ppo_quadrotor_refuses_a_policy_of_other_inputs PROPERTIES
+                       PASS_REGULAR_EXPRESSION "reads 18 observations, expected 21")
 endif()
 
 # export_policy on the committed 8-neuron hover policy: the headers, then one airframe.
@@ -96,6 +118,12 @@ if(NASRL_BUILD_TESTS AND TARGET export_policy)
   set_tests_properties(export_policy_writes_headers PROPERTIES
                        PASS_REGULAR_EXPRESSION
                        "on 1 randomised airframes.*within 0.35 m and 5 % crashes: [01] of 1 airframes.*wrote .*quad_policy_int8.h")
+  add_test(NAME export_policy_flies_with_goal_shift
+           COMMAND export_policy ${PROJECT_SOURCE_DIR}/tests/deploy_flight/data/hover_8.ckpt
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/export_policy_goal_shift --airframes 1
+                   --airframe-episodes 2 --nominal-episodes 2 --goal-shift)
+  set_tests_properties(export_policy_flies_with_goal_shift PROPERTIES
+                       PASS_REGULAR_EXPRESSION "8 [(]goal shift[)] on 1 randomised airframes")
   add_test(NAME export_policy_rejects_crash_limit_above_one
            COMMAND export_policy ${PROJECT_SOURCE_DIR}/tests/deploy_flight/data/hover_8.ckpt
                    --airframe-crash-limit 1.5)

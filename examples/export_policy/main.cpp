@@ -2,7 +2,8 @@
 // (deploy::save_policy; ppo_quadrotor and hyperppo_quadrotor write one), writes its C99 header in
 // float and int8 with the flash, RAM and normaliser bytes of each, and, for a quadrotor policy,
 // flies it on the nominal airframe and on K randomised ones before anything goes to the chip
-// (18 inputs: the quadrotor's observation; 21: with the error integral).
+// (18 inputs: the quadrotor's observation, with --goal-shift as the firmware shifts it by the
+// error integral; 21: with the error integral beside it).
 //   export_policy out/hyperppo_quadrotor/policy.ckpt --out firmware --name quad_policy
 //   export_policy policy.ckpt --airframes 10 --flash-budget 262144
 // Outputs in --out: NAME.h (float), NAME_int8.h, export.json (the sizes and, with --airframes,
@@ -15,6 +16,7 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <type_traits>
 
 #include "../common/output_files.hpp"
 #include "../common/quad_robustness.hpp"
@@ -29,6 +31,7 @@ namespace fs = std::filesystem;
 using namespace nasrl;
 using Quad = env::bullet::Quadrotor;
 using QuadWithIntegral = env::bullet::QuadrotorWithErrorIntegral;
+using QuadWithGoalShift = env::bullet::QuadrotorWithGoalShift;
 
 namespace {
 
@@ -58,8 +61,10 @@ void check_flights(const deploy::PolicyFile& file, const nasrl_examples::Airfram
   results["nominal"] = {{"episodes", nominal_episodes},
                         {"distance_last_5s", nominal.metrics.at("distance_last_5s")},
                         {"crash", nominal.metrics.at("crash")}};
-  results["airframes"] = nasrl_examples::judge_on_airframes<E>(file.policy, file.obs_norm, quad,
-                                                               judging, results["arch"]);
+  const std::string label = results["arch"].get<std::string>() +
+                            (std::is_same_v<E, QuadWithGoalShift> ? " (goal shift)" : "");
+  results["airframes"] =
+      nasrl_examples::judge_on_airframes<E>(file.policy, file.obs_norm, quad, judging, label);
 }
 
 }  // namespace
@@ -86,6 +91,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", judging.seed, "airframes and start states")->capture_default_str();
   app.add_option("--threads", judging.threads, "environment threads")->capture_default_str();
+  bool goal_shift = false;
+  app.add_flag("--goal-shift", goal_shift,
+               "fly an 18-input policy with the integral of its position error shifting the goal "
+               "it sees (env::bullet::QuadrotorWithGoalShift; the firmware must do the same)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -119,7 +128,12 @@ int main(int argc, char** argv) {
                     file.policy.output_size(), " outputs, expected a quadrotor's ", Quad::obs_dim,
                     " (or ", QuadWithIntegral::obs_dim, " with the error integral) to ",
                     Quad::act_dim);
-      if (inputs == Quad::obs_dim)
+      core::require(!goal_shift || inputs == Quad::obs_dim, "--goal-shift: the policy reads ",
+                    inputs, " inputs, expected the quadrotor's ", Quad::obs_dim);
+      results["goal_shift"] = goal_shift;
+      if (goal_shift)
+        check_flights<QuadWithGoalShift>(file, judging, nominal_episodes, results);
+      else if (inputs == Quad::obs_dim)
         check_flights<Quad>(file, judging, nominal_episodes, results);
       else
         check_flights<QuadWithIntegral>(file, judging, nominal_episodes, results);

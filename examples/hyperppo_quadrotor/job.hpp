@@ -65,10 +65,6 @@ struct Options {
   // only ~5 episode starts per iteration, and PPO did not learn to hover in 6 M steps; with 2 s
   // it hovers after ~2 M.
   double train_episode_seconds = 2.0;
-  // Fine-tuning starts from a policy that already flies, so its episodes may be longer and show
-  // the policy the steady hover (and a wound-up error integral) that 2 s episodes cut off.
-  // 0: as train_episode_seconds.
-  double finetune_episode_seconds = 0.0;
   // Robustness: training on a new randomised airframe per episode (--randomize), and each pick
   // judged on `airframes` fixed randomised airframes, airframe_episodes episodes each. With
   // robust_distance > 0 the export rule also requires the worst airframe's hover error to be at
@@ -77,6 +73,10 @@ struct Options {
   int airframes = 10;
   int airframe_episodes = 10;
   double robust_distance = 0.0;
+  // The randomised airframes flown with the integral of the position error shifting the goal the
+  // policy sees (env::bullet::QuadrotorWithGoalShift), as a firmware would add it to an exported
+  // 18-input policy. Not with NASRL_MAIN_JOB_ERROR_INTEGRAL.
+  bool goal_shift = false;
 };
 
 // Flags that the CLI parser cannot check: a clear error naming the flag.

@@ -87,12 +87,12 @@ void validate(const Options& o) {
     }
   }
   positive(o.train_episode_seconds, "--train-episode-seconds", "a duration > 0");
-  core::require(std::isfinite(o.finetune_episode_seconds) && o.finetune_episode_seconds >= 0,
-                "--finetune-episode-seconds ", o.finetune_episode_seconds,
-                ", expected a duration > 0, or 0 for --train-episode-seconds");
   core::require(o.airframes >= 0, "--airframes ", o.airframes, ", expected >= 0 (0: none)");
   core::require(o.airframe_episodes >= 1, "--airframe-episodes ", o.airframe_episodes,
                 ", expected >= 1");
+  core::require(!o.goal_shift || Quad::obs_dim == env::bullet::Quadrotor::obs_dim,
+                "--goal-shift with a build observing the error integral (", Quad::obs_dim,
+                " inputs), expected the quadrotor's 18");
   core::require(std::isfinite(o.robust_distance) && o.robust_distance >= 0, "--robust-distance ",
                 o.robust_distance, ", expected a distance in [0, inf) metres (0: not required)");
   core::require(o.robust_distance == 0 || o.airframes >= 1, "--robust-distance ", o.robust_distance,
@@ -189,10 +189,6 @@ int main(int argc, char** argv) {
   app.add_option("--train-episode-seconds", options.train_episode_seconds,
                  "length of training episodes (evaluation episodes stay 15 s)")
       ->capture_default_str();
-  app.add_option("--finetune-episode-seconds", options.finetune_episode_seconds,
-                 "length of fine-tuning's (and its PPO baselines') training episodes "
-                 "(0: --train-episode-seconds)")
-      ->capture_default_str();
   app.add_flag("--randomize", options.randomize,
                "train on a new randomised airframe per episode (mass, inertia, thrust, motors, "
                "gyro bias, action latency) with QuadSwarm's sensor noise");
@@ -202,6 +198,9 @@ int main(int argc, char** argv) {
   app.add_option("--airframe-episodes", options.airframe_episodes,
                  "episodes on each randomised airframe")
       ->capture_default_str();
+  app.add_flag("--goal-shift", options.goal_shift,
+               "fly the randomised airframes with the error integral shifting the goal the policy "
+               "sees (QuadrotorWithGoalShift), as a firmware would add it");
   app.add_option("--robust-distance", options.robust_distance,
                  "export rule: hover error on the worst airframe, at most [m] (0: not required)")
       ->capture_default_str();

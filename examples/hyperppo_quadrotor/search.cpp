@@ -15,6 +15,7 @@
 #include "nasrl/arch/search_space.hpp"
 #include "nasrl/deploy/c_header.hpp"
 #include "nasrl/deploy/policy_file.hpp"
+#include "nasrl/env/bullet/quadrotor_error_integral.hpp"
 #include "nasrl/eval/distributed.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/staged.hpp"
@@ -147,6 +148,10 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   judging.crash_limit = options.max_crash_rate;
   const auto on_airframes = [&](const Policy& policy, const ObsNorm& norm,
                                 const std::string& label) {
+    if constexpr (Quad::obs_dim == env::bullet::QuadrotorWithGoalShift::obs_dim)
+      if (options.goal_shift)
+        return nasrl_examples::judge_on_airframes<env::bullet::QuadrotorWithGoalShift>(
+            policy, norm, quad, judging, label + " (goal shift)");
     return nasrl_examples::judge_on_airframes<Quad>(policy, norm, quad, judging, label);
   };
   const auto robust = [&](const nlohmann::json& judged) {
@@ -156,6 +161,7 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
 
   nlohmann::json results{{"format", 2},
                          {"scenario", options.scenario},
+                         {"goal_shift", options.goal_shift},
                          {"env_steps", trainer.env_steps()},
                          {"train_seconds", train_seconds},
                          {"eval_seconds", eval_seconds},
@@ -187,11 +193,8 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
        })}};
 
   // The export rule on the GHN's estimates, then (with --finetune-steps) on fine-tuned policies.
-  env::bullet::QuadrotorConfig tuning_quad = train_quad;
-  if (options.finetune_episode_seconds > 0)
-    tuning_quad.episode_seconds = options.finetune_episode_seconds;
   TuningJob job{config,
-                tuning_quad,
+                train_quad,
                 quad,
                 options.eval_envs,
                 staged.stages.back().episodes,

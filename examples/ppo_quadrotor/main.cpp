@@ -5,6 +5,7 @@
 // evaluation: mean return, distance to the goal over the last 5 s, crash rate), checkpoint.ckpt,
 // policy.ckpt (the policy and its normaliser, deploy::load_policy) and policy.h (its C export).
 // --randomize trains on randomised airframes; --airframes K also judges the policy on K of them;
+// --init-policy FILE starts from a saved policy (fine-tuning with other settings);
 // --error-integral adds the integral of the position error to the observation (21 entries,
 // env::bullet::QuadrotorWithErrorIntegral).
 // Data-parallel under MPI, unchanged: `mpirun -np K ppo_quadrotor --env-threads 1 ...`
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +45,7 @@ struct Job {
   rl::PpoConfig config;
   long steps = 0;
   std::string resume;
+  std::string init_policy;  // a policy file whose weights and normaliser training starts from
   int eval_episodes = 0;
   bool randomize = false;
   env::bullet::QuadrotorConfig train_quad, eval_quad;
@@ -53,11 +56,28 @@ struct Job {
 // returns results.json's content (empty on other ranks).
 template <class E>
 nlohmann::json train_and_judge(Job job, core::Communicator& comm, const fs::path& out) {
-  const rl::PpoConfig& config = job.config;
+  rl::PpoConfig config = job.config;
+  std::optional<deploy::PolicyFile> start;
+  if (!job.init_policy.empty()) {
+    start = deploy::load_policy(fs::path(job.init_policy));
+    core::require(start->policy.input_size() == E::obs_dim, "--init-policy '", job.init_policy,
+                  "' reads ", start->policy.input_size(), " observations, expected ", E::obs_dim,
+                  E::obs_dim == 18 ? " (a policy trained without --error-integral)"
+                                   : " (a policy trained with --error-integral)");
+    const auto widths = start->policy.hidden_widths();
+    config.policy_hidden.assign(widths.begin(), widths.end());
+  }
   env::VecEnv<E> envs(config.num_envs, core::rank_seed(config.seed, comm.rank()),
                       config.env_threads, job.train_quad);
   rl::Ppo<E> ppo(config, envs, core::Rng{config.seed});
   if (comm.size() > 1) ppo.distribute(comm);
+  if (start) {
+    rl::RunningNorm<E::obs_dim> obs_norm(E::obs_dim, start->obs_norm.clip(),
+                                         start->obs_norm.epsilon());
+    obs_norm.merge(start->obs_norm.mean(), start->obs_norm.m2(), start->obs_norm.count());
+    ppo.set_obs_norm(obs_norm);
+    ppo.policy() = std::move(start->policy);
+  }
   if (!job.resume.empty()) ppo.load_checkpoint(job.resume);
   {
     const nasrl_examples::StopOnSignal stop(comm.size() == 1);
@@ -81,6 +101,7 @@ nlohmann::json train_and_judge(Job job, core::Communicator& comm, const fs::path
                          {"distance_last_5s", row.metrics.at("distance_last_5s")},
                          {"crash_rate", row.metrics.at("crash")},
                          {"randomize", job.randomize},
+                         {"init_policy", job.init_policy},
                          {"observation_size", E::obs_dim}};
   if (job.judging.airframes > 0) {
     job.judging.seed = config.seed + 8000;
@@ -118,6 +139,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--out", out_dir, "output folder")->capture_default_str();
   app.add_option("--resume", resume, "continue from this checkpoint");
+  std::string init_policy;
+  app.add_option("--init-policy", init_policy,
+                 "start from this policy file's weights and observation normaliser (its hidden "
+                 "widths replace --policy-hidden), e.g. to fine-tune a policy on randomised "
+                 "airframes")
+      ->excludes("--resume");
   app.add_option("--eval-episodes", eval_episodes, "evaluation episodes")->capture_default_str();
   app.add_option("--train-episode-seconds", train_episode_seconds,
                  "length of training episodes (evaluation episodes stay 15 s)")
@@ -153,7 +180,7 @@ int main(int argc, char** argv) {
         }
       core::require(found, "--scenario '", scenario, "' is unknown");
     }
-    Job run{config, steps, resume, eval_episodes, randomize, {}, quad, judging};
+    Job run{config, steps, resume, init_policy, eval_episodes, randomize, {}, quad, judging};
     run.train_quad = randomize ? nasrl_examples::randomized(quad) : quad;
     run.train_quad.randomize.max_action_latency = max_action_latency;
     run.train_quad.episode_seconds = train_episode_seconds;

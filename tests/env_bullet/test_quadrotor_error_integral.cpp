@@ -102,3 +102,43 @@ TEST_CASE("a vector of them steps like any environment", "[env][quadrotor][error
   for (int t = 0; t < 300; ++t) envs.step(motors_off);  // 3 s: on the floor, below the goal
   for (int i = 0; i < 4; ++i) CHECK(envs.env(i).error_integral().z() < 0.0);
 }
+
+using nasrl::env::bullet::QuadrotorWithGoalShift;
+static_assert(nasrl::env::SnapshotEnv<QuadrotorWithGoalShift>);
+static_assert(QuadrotorWithGoalShift::obs_dim == Quadrotor::obs_dim);
+
+TEST_CASE("the goal shift moves the observed error by half the integral, up to 0.5 m",
+          "[env][quadrotor][error_integral]") {
+  QuadrotorWithGoalShift env;
+  Quadrotor reference;
+  CHECK(env.reset(5) == reference.reset(5));
+  Eigen::Vector3d integral = Eigen::Vector3d::Zero();
+  for (int t = 0; t < 600; ++t) {  // motors off: 6 s falling, then on the floor below the goal
+    const Action action = Action::Constant(-1.0);
+    const auto step = env.step(action);
+    const auto expected = reference.step(action);
+    for (int k = 0; k < 3; ++k) {  // the rule written out, entry by entry
+      const double error = std::clamp(expected.observation[k], -0.25, 0.25);
+      integral[k] = std::clamp(integral[k] + 0.01 * error, -1.0, 1.0);
+    }
+    REQUIRE(step.observation.tail<15>() == expected.observation.tail<15>());
+    REQUIRE(step.observation.head<3>().isApprox(expected.observation.head<3>() + 0.5 * integral,
+                                                1e-15));
+    CHECK(step.reward == expected.reward);
+  }
+  // Seconds of a height error beyond the clip: the integral at its bound, the shift 0.5 m.
+  CHECK(env.error_integral().z() == -1.0);
+  CHECK(env.reset(5) == reference.reset(5));
+}
+
+TEST_CASE("the goal shift keeps the plain quadrotor's observation until an error lasts",
+          "[env][quadrotor][error_integral]") {
+  nasrl::env::VecEnv<QuadrotorWithGoalShift> shifted(3, 7, 1);
+  nasrl::env::VecEnv<Quadrotor> plain(3, 7, 1);
+  CHECK(shifted.reset() == plain.reset());
+  const Eigen::MatrixXd hover = Eigen::MatrixXd::Constant(4, 3, -0.05);
+  shifted.step(hover);
+  plain.step(hover);
+  // After one step the shift is at most 0.5 * 0.01 s * 0.25 m.
+  CHECK((shifted.observations() - plain.observations()).cwiseAbs().maxCoeff() <= 0.00125 + 1e-15);
+}
