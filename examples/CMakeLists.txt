@@ -33,10 +33,18 @@ endif()
 # (env::bullet::QuadrotorWithErrorIntegral, 21 inputs instead of 18).
 option(NASRL_MAIN_JOB_ERROR_INTEGRAL
        "hyperppo_quadrotor: the policies also observe the integral of the position error" OFF)
+# Or the integral shifts the goal the 18-input policies see (env::bullet::QuadrotorWithGoalShift).
+option(NASRL_MAIN_JOB_GOAL_SHIFT
+       "hyperppo_quadrotor: the integral of the position error shifts the goal the policies see" OFF)
+if(NASRL_MAIN_JOB_ERROR_INTEGRAL AND NASRL_MAIN_JOB_GOAL_SHIFT)
+  message(FATAL_ERROR "NASRL_MAIN_JOB_ERROR_INTEGRAL and NASRL_MAIN_JOB_GOAL_SHIFT are both ON, "
+                      "expected at most one")
+endif()
 if(TARGET hyperppo_quadrotor)
   target_compile_definitions(hyperppo_quadrotor
                              PRIVATE NASRL_MAIN_JOB_GHN_FEATURES=${NASRL_MAIN_JOB_GHN_FEATURES}
-                                     NASRL_MAIN_JOB_ERROR_INTEGRAL=$<BOOL:${NASRL_MAIN_JOB_ERROR_INTEGRAL}>)
+                                     NASRL_MAIN_JOB_ERROR_INTEGRAL=$<BOOL:${NASRL_MAIN_JOB_ERROR_INTEGRAL}>
+                                     NASRL_MAIN_JOB_GOAL_SHIFT=$<BOOL:${NASRL_MAIN_JOB_GOAL_SHIFT}>)
 endif()
 
 # The main job checks its flags before it trains: a bad value gets an error naming the flag.

@@ -26,9 +26,13 @@ namespace hyperppo_quadrotor {
 
 namespace fs = std::filesystem;
 // The policies' observation: the quadrotor's 18 entries, or with the build's
-// NASRL_MAIN_JOB_ERROR_INTEGRAL (CMake) also the integral of the position error (21).
+// NASRL_MAIN_JOB_ERROR_INTEGRAL (CMake) also the integral of the position error (21), or with
+// NASRL_MAIN_JOB_GOAL_SHIFT the 18 entries with that integral shifting the goal (training and
+// every evaluation).
 #if NASRL_MAIN_JOB_ERROR_INTEGRAL
 using Quad = nasrl::env::bullet::QuadrotorWithErrorIntegral;
+#elif NASRL_MAIN_JOB_GOAL_SHIFT
+using Quad = nasrl::env::bullet::QuadrotorWithGoalShift;
 #else
 using Quad = nasrl::env::bullet::Quadrotor;
 #endif

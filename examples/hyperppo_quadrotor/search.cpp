@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <type_traits>
 
 #include "../common/output_files.hpp"
 #include "../common/quad_robustness.hpp"
@@ -159,19 +160,21 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   };
   const bool rule_needs_robustness = options.robust_distance > 0;
 
-  nlohmann::json results{{"format", 2},
-                         {"scenario", options.scenario},
-                         {"goal_shift", options.goal_shift},
-                         {"env_steps", trainer.env_steps()},
-                         {"train_seconds", train_seconds},
-                         {"eval_seconds", eval_seconds},
-                         {"architectures", space.size()},
-                         {"seed", config.seed},
-                         {"std_mode", rl::to_string(config.std_mode)},
-                         {"ranks", comm.size()},
-                         {"ghn_decoder_features", trainer.ghn().config.decoder_features},
-                         {"ghn_params", core::num_params(trainer.ghn())},
-                         {"max", nasrl_examples::row_json(picks.max)}};
+  nlohmann::json results{
+      {"format", 2},
+      {"scenario", options.scenario},
+      {"goal_shift",
+       options.goal_shift || std::is_same_v<Quad, env::bullet::QuadrotorWithGoalShift>},
+      {"env_steps", trainer.env_steps()},
+      {"train_seconds", train_seconds},
+      {"eval_seconds", eval_seconds},
+      {"architectures", space.size()},
+      {"seed", config.seed},
+      {"std_mode", rl::to_string(config.std_mode)},
+      {"ranks", comm.size()},
+      {"ghn_decoder_features", trainer.ghn().config.decoder_features},
+      {"ghn_params", core::num_params(trainer.ghn())},
+      {"max", nasrl_examples::row_json(picks.max)}};
   for (std::size_t s = 0; s < staged.stages.size(); ++s)
     results["stages"].push_back({{"episodes", staged.stages[s].episodes},
                                  {"keep_per_class", staged.stages[s].keep},
