@@ -36,6 +36,8 @@ using Quad = nasrl::env::bullet::QuadrotorWithGoalShift;
 #else
 using Quad = nasrl::env::bullet::Quadrotor;
 #endif
+// What --goal-shift judges every policy on (training stays on Quad).
+using ShiftedQuad = nasrl::env::bullet::QuadrotorWithGoalShift;
 using Policy = nasrl::nn::DynamicMlp<float, nasrl::nn::Relu>;
 using ObsNorm = nasrl::rl::RunningNorm<Quad::obs_dim>;
 
@@ -77,9 +79,10 @@ struct Options {
   int airframes = 10;
   int airframe_episodes = 10;
   double robust_distance = 0.0;
-  // The randomised airframes flown with the integral of the position error shifting the goal the
-  // policy sees (env::bullet::QuadrotorWithGoalShift), as a firmware would add it to an exported
-  // 18-input policy. Not with NASRL_MAIN_JOB_ERROR_INTEGRAL.
+  // Every judgement (the staged evaluation, the fine-tuned candidates', the export's, the
+  // airframes, the trajectory) flies the policies with the integral of the position error shifting
+  // the goal they see (ShiftedQuad), as a firmware adds it to the exported 18-input policy;
+  // training is unchanged. Not with NASRL_MAIN_JOB_ERROR_INTEGRAL.
   bool goal_shift = false;
 };
 
@@ -102,8 +105,8 @@ nlohmann::json run_search(const Options& options, nasrl::rl::PpoConfig config, c
 
 // Reports.
 void record_trajectory(const Policy& policy, const ObsNorm& obs_norm,
-                       const nasrl::env::bullet::QuadrotorConfig& config, std::uint64_t start_seed,
-                       const fs::path& path);
+                       const nasrl::env::bullet::QuadrotorConfig& config, bool goal_shift,
+                       std::uint64_t start_seed, const fs::path& path);
 void plot_all(const fs::path& out, bool have_curve, const std::string& trajectory_title,
               double hover_distance);
 void write_seed_table(const std::vector<nlohmann::json>& results, const Options& options,

@@ -199,8 +199,8 @@ int main(int argc, char** argv) {
                  "episodes on each randomised airframe")
       ->capture_default_str();
   app.add_flag("--goal-shift", options.goal_shift,
-               "fly the randomised airframes with the error integral shifting the goal the policy "
-               "sees (QuadrotorWithGoalShift), as a firmware would add it");
+               "judge every policy with the error integral shifting the goal it sees "
+               "(QuadrotorWithGoalShift), as a firmware would add it; training is unchanged");
   app.add_option("--robust-distance", options.robust_distance,
                  "export rule: hover error on the worst airframe, at most [m] (0: not required)")
       ->capture_default_str();

@@ -108,6 +108,12 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
         {options.stage_episodes[k], static_cast<std::size_t>(options.stage_keep[k])});
   staged.classes_per_octave = options.classes_per_octave;
   staged.seed = config.seed + 2000;
+  // With --goal-shift the architectures are judged with the goal shift (the probe curve above
+  // follows training, on Quad).
+  std::optional<env::VecEnv<ShiftedQuad>> shifted_envs;
+  constexpr bool can_shift = std::is_same_v<Quad, env::bullet::Quadrotor>;
+  if (can_shift && options.goal_shift)
+    shifted_envs.emplace(options.eval_envs, config.seed + 1000, config.env_threads, quad);
   const auto evaluate_subset = [&](const std::vector<std::size_t>& indices, int episodes,
                                    std::uint64_t seed) {
     if (root)
@@ -116,10 +122,15 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
     eval::EvalOptions stage_options;
     stage_options.episodes = episodes;
     stage_options.seed = seed;
-    return eval::evaluate_all(
-        comm, [&](std::size_t k) { return trainer.ghn().estimate(space.at(indices[k])); },
-        indices.size(), eval_envs, trainer.obs_norm(), stage_options,
-        nasrl_examples::hover_metrics);
+    const auto estimate = [&](std::size_t k) {
+      return trainer.ghn().estimate(space.at(indices[k]));
+    };
+    if constexpr (can_shift)
+      if (shifted_envs)
+        return eval::evaluate_all(comm, estimate, indices.size(), *shifted_envs, trainer.obs_norm(),
+                                  stage_options, nasrl_examples::hover_metrics);
+    return eval::evaluate_all(comm, estimate, indices.size(), eval_envs, trainer.obs_norm(),
+                              stage_options, nasrl_examples::hover_metrics);
   };
   const auto eval_start = std::chrono::steady_clock::now();
   const eval::StagedResult evaluation =
@@ -202,6 +213,7 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
                 options.eval_envs,
                 staged.stages.back().episodes,
                 config.seed + 5000,
+                options.goal_shift,
                 {},
                 options.finetune_log_std == "search" ? rl::StartingLogStd::search
                                                      : rl::StartingLogStd::initial};
@@ -365,8 +377,8 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   }
 
   // The trajectory starts where the exported policy's first judging episode starts.
-  record_trajectory(exported_policy, exported_norm, quad, eval::episode_seed(judge.eval_seed, 0),
-                    out / "trajectory.csv");
+  record_trajectory(exported_policy, exported_norm, quad, options.goal_shift,
+                    eval::episode_seed(judge.eval_seed, 0), out / "trajectory.csv");
   // The exported policy three ways: the C header in float and in int8 (scripts/firmware_size
   // compiles them for the Crazyflie's Cortex-M4F), and a policy file to export or fly it again.
   const auto report =
@@ -376,6 +388,10 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   const auto int8_report = deploy::export_c_header(exported_policy, exported_norm,
                                                    out / "policy_int8.h", "quad_policy", int8);
   deploy::save_policy(out / "policy.ckpt", exported_policy, exported_norm);
+  // The best finalist as the GHN estimates it, to fly or export it again (export_policy).
+  deploy::save_policy(out / "policy_max.ckpt",
+                      trainer.ghn().estimate(arch::Architecture::parse(picks.max.arch)),
+                      trainer.obs_norm());
   results["export"]["flash_bytes"] = report.flash_bytes;
   results["export"]["int8_flash_bytes"] = int8_report.flash_bytes;
   results["export"]["normaliser_bytes"] = report.normaliser_bytes;

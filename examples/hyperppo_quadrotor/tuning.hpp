@@ -34,7 +34,8 @@ struct TuningJob {
   int eval_envs = 256;
   int episodes = 100;
   std::uint64_t eval_seed = 0;
-  fs::path csv_log;                                                        // empty: none
+  bool goal_shift = false;  // confirmed on ShiftedQuad (--goal-shift)
+  fs::path csv_log;         // empty: none
   nasrl::rl::StartingLogStd log_std = nasrl::rl::StartingLogStd::initial;  // of fine-tuning
 };
 
