@@ -82,8 +82,10 @@ struct Options {
   // Every judgement (the staged evaluation, the fine-tuned candidates', the export's, the
   // airframes, the trajectory) flies the policies with the integral of the position error shifting
   // the goal they see (ShiftedQuad), as a firmware adds it to the exported 18-input policy;
-  // training is unchanged. Not with NASRL_MAIN_JOB_ERROR_INTEGRAL.
-  bool goal_shift = false;
+  // training is unchanged. On by default: on the same trained GHN (3 seeds) it lowers the hover
+  // error of the best architecture and of the export, and more finalists hover. Off in the
+  // NASRL_MAIN_JOB_ERROR_INTEGRAL build, whose policies read the integral themselves.
+  bool goal_shift = Quad::obs_dim == nasrl::env::bullet::Quadrotor::obs_dim;
 };
 
 // Flags that the CLI parser cannot check: a clear error naming the flag.

@@ -125,6 +125,10 @@ int main(int argc, char** argv) {
   config.rollout_steps = 64;
   config.env_threads = 2;
   config.meta_batch = 16;
+  // rl_games' KL-adaptive learning rate instead of the linear decay: with the decay one seed of
+  // three (44) never learned to hover in 12 M steps (KL spikes above 1 in its first 200
+  // iterations), with the adaptive rate all three did (README, "The main job").
+  config.kl_adaptive = true;
   config.checkpoint_every = 100;  // a HyperPPO checkpoint is ~100 MB (GHN + Adam moments)
   Options options;
   // --config gives the base values; every flag on the command line then overrides its field.
@@ -198,9 +202,10 @@ int main(int argc, char** argv) {
   app.add_option("--airframe-episodes", options.airframe_episodes,
                  "episodes on each randomised airframe")
       ->capture_default_str();
-  app.add_flag("--goal-shift", options.goal_shift,
+  app.add_flag("--goal-shift,!--no-goal-shift", options.goal_shift,
                "judge every policy with the error integral shifting the goal it sees "
-               "(QuadrotorWithGoalShift), as a firmware would add it; training is unchanged");
+               "(QuadrotorWithGoalShift), as a firmware must add it; training is unchanged")
+      ->capture_default_str();
   app.add_option("--robust-distance", options.robust_distance,
                  "export rule: hover error on the worst airframe, at most [m] (0: not required)")
       ->capture_default_str();

@@ -144,7 +144,9 @@ void write_seed_table(const std::vector<nlohmann::json>& results, const Options&
       "|---|---|---|---|---|---:|---:|---:|\n";
   std::vector<double> best_distance, export_distance, export_crash, export_params, hovering,
       small_hovering;
-  long rule_met = 0;
+  // The bar the best architecture is held to: a hover within 0.10 m, no crash.
+  constexpr double close_hover = 0.10;
+  long rule_met = 0, best_hovers_closely = 0, goal_shift = 0;
   for (const auto& r : results) {
     const auto& counts = r.at("counts");
     const auto& exported = r.at("export");
@@ -165,6 +167,9 @@ void write_seed_table(const std::vector<nlohmann::json>& results, const Options&
     small_hovering.push_back(
         static_cast<double>(counts.at("hovering_small_finalists").get<long>()));
     rule_met += exported.at("rule_met").get<bool>() ? 1 : 0;
+    best_hovers_closely += r.at("max").at("distance_last_5s").get<double>() <= close_hover &&
+                           r.at("max").at("crash").get<double>() == 0.0;
+    goal_shift += r.value("goal_shift", false);
   }
   md += "| mean ± std | " + mean_std(best_distance, 3) + " m | | | " + mean_std(export_params, 0) +
         " params, " + mean_std(export_distance, 3) + " m, " + mean_std(export_crash, 1) + " % | " +
@@ -178,6 +183,17 @@ void write_seed_table(const std::vector<nlohmann::json>& results, const Options&
       options.stage_episodes.empty() ? options.eval_episodes : options.stage_episodes.back(),
       rule_met, results.size());
   md += line;
+  std::snprintf(line, sizeof line,
+                "The best architecture hovers within %.2f m with no crash in %ld of %zu seeds.\n",
+                close_hover, best_hovers_closely, results.size());
+  md += line;
+  if (goal_shift > 0) {
+    std::snprintf(line, sizeof line,
+                  "%ld of the %zu seeds judged every policy with the goal shift "
+                  "(QuadrotorWithGoalShift).\n",
+                  goal_shift, results.size());
+    md += line;
+  }
   if (results.front().contains("table_1")) {
     const char* rows[] = {"ghn_estimate", "ghn_finetuned", "ppo_scratch_finetune_steps",
                           "ppo_scratch_all_steps"};
