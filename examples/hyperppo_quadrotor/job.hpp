@@ -82,8 +82,7 @@ struct Options {
   // Every judgement (the staged evaluation, the fine-tuned candidates', the export's, the
   // airframes, the trajectory) flies the policies with the integral of the position error shifting
   // the goal they see (ShiftedQuad), as a firmware adds it to the exported 18-input policy;
-  // training is unchanged. On by default: on the same trained GHN (3 seeds) it lowers the hover
-  // error of the best architecture and of the export, and more finalists hover. Off in the
+  // training is unchanged. On by default (README, "The main job"); off in the
   // NASRL_MAIN_JOB_ERROR_INTEGRAL build, whose policies read the integral themselves.
   bool goal_shift = Quad::obs_dim == nasrl::env::bullet::Quadrotor::obs_dim;
 };
@@ -106,6 +105,16 @@ nlohmann::json run_search(const Options& options, nasrl::rl::PpoConfig config, c
                           nasrl::core::Communicator& comm);
 
 // Reports.
+// Returns judge.template operator()<E>() for E the environment the policies are judged on:
+// ShiftedQuad with --goal-shift where the build's policies read the quadrotor's 18 entries,
+// otherwise Quad.
+template <class Judge>
+decltype(auto) with_judged_env(bool goal_shift, Judge&& judge) {
+  if constexpr (Quad::obs_dim == ShiftedQuad::obs_dim)
+    if (goal_shift) return judge.template operator()<ShiftedQuad>();
+  return judge.template operator()<Quad>();
+}
+
 void record_trajectory(const Policy& policy, const ObsNorm& obs_norm,
                        const nasrl::env::bullet::QuadrotorConfig& config, bool goal_shift,
                        std::uint64_t start_seed, const fs::path& path);

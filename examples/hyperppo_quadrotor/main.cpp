@@ -125,9 +125,8 @@ int main(int argc, char** argv) {
   config.rollout_steps = 64;
   config.env_threads = 2;
   config.meta_batch = 16;
-  // rl_games' KL-adaptive learning rate instead of the linear decay: with the decay one seed of
-  // three (44) never learned to hover in 12 M steps (KL spikes above 1 in its first 200
-  // iterations), with the adaptive rate all three did (README, "The main job").
+  // rl_games' KL-adaptive learning rate instead of the linear decay, under which a seed could
+  // fail to learn after early KL spikes (README, "The main job").
   config.kl_adaptive = true;
   config.checkpoint_every = 100;  // a HyperPPO checkpoint is ~100 MB (GHN + Adam moments)
   Options options;

@@ -33,42 +33,30 @@ std::string header(const fs::path& out, const std::string& png, const char* size
 
 }  // namespace
 
-namespace {
-
-template <class E>
-void record_trajectory_in(const Policy& policy, const ObsNorm& obs_norm,
-                          const env::bullet::QuadrotorConfig& config, std::uint64_t start_seed,
-                          const fs::path& path) {
-  Policy acting = policy;
-  E quad(config);
-  auto obs = quad.reset(start_seed);
-  Batch<float, E::obs_dim> x(E::obs_dim, 1);
-  std::ofstream csv(path);
-  csv << "t,x,y,z,goal_x,goal_y,goal_z\n";
-  const auto write = [&](double t) {
-    const Eigen::Vector3d p = quad.position(), g = quad.goal();
-    csv << t << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << g.x() << ',' << g.y() << ','
-        << g.z() << '\n';
-  };
-  write(0.0);
-  for (int t = 0; t < quad.max_episode_steps(); ++t) {
-    obs_norm.normalize(obs, x);
-    const auto step = quad.step(acting.forward(x).col(0).template cast<double>());
-    write((t + 1) * E::control_dt);
-    obs = step.observation;
-    if (step.terminated || step.truncated) break;
-  }
-}
-
-}  // namespace
-
 void record_trajectory(const Policy& policy, const ObsNorm& obs_norm,
                        const env::bullet::QuadrotorConfig& config, bool goal_shift,
                        std::uint64_t start_seed, const fs::path& path) {
-  if constexpr (Quad::obs_dim == ShiftedQuad::obs_dim)
-    if (goal_shift)
-      return record_trajectory_in<ShiftedQuad>(policy, obs_norm, config, start_seed, path);
-  record_trajectory_in<Quad>(policy, obs_norm, config, start_seed, path);
+  with_judged_env(goal_shift, [&]<class E>() {
+    Policy acting = policy;
+    E quad(config);
+    auto obs = quad.reset(start_seed);
+    Batch<float, E::obs_dim> x(E::obs_dim, 1);
+    std::ofstream csv(path);
+    csv << "t,x,y,z,goal_x,goal_y,goal_z\n";
+    const auto write = [&](double t) {
+      const Eigen::Vector3d p = quad.position(), g = quad.goal();
+      csv << t << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << g.x() << ',' << g.y()
+          << ',' << g.z() << '\n';
+    };
+    write(0.0);
+    for (int t = 0; t < quad.max_episode_steps(); ++t) {
+      obs_norm.normalize(obs, x);
+      const auto step = quad.step(acting.forward(x).col(0).template cast<double>());
+      write((t + 1) * E::control_dt);
+      obs = step.observation;
+      if (step.terminated || step.truncated) break;
+    }
+  });
 }
 
 void plot_all(const fs::path& out, bool have_curve, const std::string& trajectory_title,

@@ -108,11 +108,10 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
         {options.stage_episodes[k], static_cast<std::size_t>(options.stage_keep[k])});
   staged.classes_per_octave = options.classes_per_octave;
   staged.seed = config.seed + 2000;
-  // With --goal-shift the architectures are judged with the goal shift (the probe curve above
-  // follows training, on Quad).
+  // The architectures are judged on the judged env (with_judged_env): eval_envs, which the probe
+  // curve above also flies, or the goal-shift twin of it.
   std::optional<env::VecEnv<ShiftedQuad>> shifted_envs;
-  constexpr bool can_shift = std::is_same_v<Quad, env::bullet::Quadrotor>;
-  if (can_shift && options.goal_shift)
+  if (!std::is_same_v<Quad, ShiftedQuad> && options.goal_shift)
     shifted_envs.emplace(options.eval_envs, config.seed + 1000, config.env_threads, quad);
   const auto evaluate_subset = [&](const std::vector<std::size_t>& indices, int episodes,
                                    std::uint64_t seed) {
@@ -125,12 +124,16 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
     const auto estimate = [&](std::size_t k) {
       return trainer.ghn().estimate(space.at(indices[k]));
     };
-    if constexpr (can_shift)
-      if (shifted_envs)
-        return eval::evaluate_all(comm, estimate, indices.size(), *shifted_envs, trainer.obs_norm(),
-                                  stage_options, nasrl_examples::hover_metrics);
-    return eval::evaluate_all(comm, estimate, indices.size(), eval_envs, trainer.obs_norm(),
-                              stage_options, nasrl_examples::hover_metrics);
+    return with_judged_env(options.goal_shift, [&]<class E>() {
+      auto& envs = [&]() -> env::VecEnv<E>& {
+        if constexpr (std::is_same_v<E, Quad>)
+          return eval_envs;
+        else
+          return *shifted_envs;
+      }();
+      return eval::evaluate_all(comm, estimate, indices.size(), envs, trainer.obs_norm(),
+                                stage_options, nasrl_examples::hover_metrics);
+    });
   };
   const auto eval_start = std::chrono::steady_clock::now();
   const eval::StagedResult evaluation =
@@ -160,11 +163,11 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   judging.crash_limit = options.max_crash_rate;
   const auto on_airframes = [&](const Policy& policy, const ObsNorm& norm,
                                 const std::string& label) {
-    if constexpr (Quad::obs_dim == env::bullet::QuadrotorWithGoalShift::obs_dim)
-      if (options.goal_shift)
-        return nasrl_examples::judge_on_airframes<env::bullet::QuadrotorWithGoalShift>(
-            policy, norm, quad, judging, label + " (goal shift)");
-    return nasrl_examples::judge_on_airframes<Quad>(policy, norm, quad, judging, label);
+    return with_judged_env(options.goal_shift, [&]<class E>() {
+      const bool shifted = std::is_same_v<E, ShiftedQuad> && options.goal_shift;
+      return nasrl_examples::judge_on_airframes<E>(policy, norm, quad, judging,
+                                                   label + (shifted ? " (goal shift)" : ""));
+    });
   };
   const auto robust = [&](const nlohmann::json& judged) {
     return judged["flown"]["airframes"].get<int>() == options.airframes;

@@ -40,25 +40,15 @@ Tuned train_and_confirm(const TuningJob& job, rl::Ppo<Quad>& ppo, long steps) {
 
 }  // namespace
 
-namespace {
-
-template <class E>
-eval::ArchitectureResult confirm_in(const TuningJob& job, const Policy& policy,
-                                    const ObsNorm& obs_norm) {
-  env::VecEnv<E> envs(job.eval_envs, job.eval_seed, job.config.env_threads, job.eval_quad);
-  eval::EvalOptions options;
-  options.episodes = job.episodes;
-  options.seed = job.eval_seed;
-  return eval::evaluate_policy(policy, envs, obs_norm, options, nasrl_examples::hover_metrics);
-}
-
-}  // namespace
-
 eval::ArchitectureResult confirm(const TuningJob& job, const Policy& policy,
                                  const ObsNorm& obs_norm) {
-  if constexpr (Quad::obs_dim == ShiftedQuad::obs_dim)
-    if (job.goal_shift) return confirm_in<ShiftedQuad>(job, policy, obs_norm);
-  return confirm_in<Quad>(job, policy, obs_norm);
+  return with_judged_env(job.goal_shift, [&]<class E>() {
+    env::VecEnv<E> envs(job.eval_envs, job.eval_seed, job.config.env_threads, job.eval_quad);
+    eval::EvalOptions options;
+    options.episodes = job.episodes;
+    options.seed = job.eval_seed;
+    return eval::evaluate_policy(policy, envs, obs_norm, options, nasrl_examples::hover_metrics);
+  });
 }
 
 Tuned finetune(const TuningJob& job, const Search& trained, const arch::Architecture& arch,
