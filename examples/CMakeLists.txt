@@ -22,8 +22,10 @@ foreach(dir IN LISTS nasrl_example_dirs)
   nasrl_native(${name})
 endforeach()
 
-# The main job's GHN size (the weight decoder's feature width; 128 = the HyperPPO reference).
-set(NASRL_MAIN_JOB_GHN_FEATURES 128 CACHE STRING
+# The main job's GHN size (the weight decoder's feature width). 32 trains in about half the time
+# of the HyperPPO reference's 128 and found policies at least as good (README, "A narrower GHN
+# decoder"); 128 stays one option away.
+set(NASRL_MAIN_JOB_GHN_FEATURES 32 CACHE STRING
     "hyperppo_quadrotor: the GHN weight decoder's feature width (128 = the HyperPPO reference)")
 if(NOT NASRL_MAIN_JOB_GHN_FEATURES MATCHES "^[1-9][0-9]*$")
   message(FATAL_ERROR "NASRL_MAIN_JOB_GHN_FEATURES = '${NASRL_MAIN_JOB_GHN_FEATURES}', expected a "

@@ -9,11 +9,11 @@
 
 namespace hyperppo_quadrotor {
 
-// The weight decoder's feature width: the HyperPPO reference's 128 unless the build chose
-// another (CMake NASRL_MAIN_JOB_GHN_FEATURES; its last Linear, features x 65 536, is 97 % of the
-// GHN and what each optimizer step moves through memory).
+// The weight decoder's feature width, 32 unless the build chose another (CMake
+// NASRL_MAIN_JOB_GHN_FEATURES; 128 is the HyperPPO reference). Its last Linear, features x 65 536,
+// is most of the GHN and what each optimizer step moves through memory.
 #ifndef NASRL_MAIN_JOB_GHN_FEATURES
-#define NASRL_MAIN_JOB_GHN_FEATURES 128
+#define NASRL_MAIN_JOB_GHN_FEATURES 32
 #endif
 using Search =
     nasrl::rl::HyperPpo<Quad, 4, float,
