@@ -38,6 +38,8 @@ rl::PpoConfig quadrotor_config(int envs_per_rank) {
   return config;
 }
 
+// F: the GHN weight decoder's feature width (128: the HyperPPO reference; 32: the main job's).
+template <int F>
 void BM_HyperPpoQuadrotorRanks(benchmark::State& state) {
   const int ranks = static_cast<int>(state.range(0));
   const int envs_per_rank = static_cast<int>(state.range(1));
@@ -54,7 +56,8 @@ void BM_HyperPpoQuadrotorRanks(benchmark::State& state) {
       env::VecEnv<Quad> envs(
           config.num_envs, core::rank_seed(1, part.rank()), 1,
           env::bullet::QuadrotorConfig::only(env::bullet::Scenario::static_goal));
-      auto trainer = std::make_unique<rl::HyperPpo<Quad>>(config, space, envs, core::Rng{1});
+      using HyperPpo = rl::HyperPpo<Quad, 4, float, ghn::GhnConfig{.decoder_features = F}>;
+      auto trainer = std::make_unique<HyperPpo>(config, space, envs, core::Rng{1});
       trainer->distribute(part);
       if (!factored) trainer->actor().factor_gradients(false);
       trainer->train(trainer->env_steps() + 1);  // warm-up iteration: buffers, pages
@@ -80,9 +83,16 @@ void BM_HyperPpoQuadrotorRanks(benchmark::State& state) {
   state.counters["updates/iter"] = config.epochs * config.minibatches;
 }
 // 128 environments per rank is the reference layout; 512 and 1024 show the effect of more samples
-// per update (the exchanged volume does not depend on the batch).
-BENCHMARK(BM_HyperPpoQuadrotorRanks)
-    ->ArgNames({"ranks", "envs_per_rank", "factored"})
+// per update (the exchanged volume does not depend on the batch). The 32-feature GHN (the main
+// job's) runs the factored exchange only: its dense all-reduce baseline is the reference's case.
+void ranks_layout(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"ranks", "envs_per_rank", "factored"})
+      ->UseManualTime()
+      ->Unit(benchmark::kSecond)
+      ->Iterations(1);
+}
+BENCHMARK_TEMPLATE(BM_HyperPpoQuadrotorRanks, 128)
+    ->Apply(ranks_layout)
     ->Args({1, 128, 0})
     ->Args({2, 128, 0})
     ->Args({2, 128, 1})
@@ -90,10 +100,13 @@ BENCHMARK(BM_HyperPpoQuadrotorRanks)
     ->Args({2, 512, 0})
     ->Args({2, 512, 1})
     ->Args({1, 1024, 0})
-    ->Args({2, 1024, 1})
-    ->UseManualTime()
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1);
+    ->Args({2, 1024, 1});
+BENCHMARK_TEMPLATE(BM_HyperPpoQuadrotorRanks, 32)
+    ->Apply(ranks_layout)
+    ->Args({1, 128, 0})
+    ->Args({2, 128, 1})
+    ->Args({1, 512, 0})
+    ->Args({2, 512, 1});
 
 // The transport alone: an in-place float all-reduce over both ranks of `range(0)` MiB, the size
 // of HyperPPO's gradient buffer (GHN + critic + log-stds) on the default space.

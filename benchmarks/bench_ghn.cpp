@@ -12,17 +12,22 @@
 #include <vector>
 
 using namespace nasrl;
-using Ghn = ghn::GraphHyperNetwork<float>;
+// The GHN with the weight decoder's feature width F (128: the HyperPPO reference, the default;
+// the main job's 32 cuts the decoder's last Linear, and so each optimizer step, 4x).
+template <int F>
+using GhnOfWidth = ghn::GraphHyperNetwork<float, ghn::GhnConfig{.decoder_features = F}>;
+using Ghn = GhnOfWidth<128>;
 
 namespace {
 
 constexpr Index obs_dim = 18;
 constexpr Index act_dim = 4;
 
-Ghn& shared_ghn() {
-  static Ghn instance = [] {
+template <int F = 128>
+GhnOfWidth<F>& shared_ghn() {
+  static GhnOfWidth<F> instance = [] {
     core::Rng rng{1};
-    return Ghn(obs_dim, act_dim, rng);
+    return GhnOfWidth<F>(obs_dim, act_dim, rng);
   }();
   return instance;
 }
@@ -85,13 +90,14 @@ void BM_EstimateBackward(benchmark::State& state) {
 
 // A HyperPPO meta-batch: 16 architectures drawn by the default (biased) sampler, with policies
 // whose gradients are given (1e-3 everywhere).
+template <class G>
 struct MetaBatch {
   std::vector<arch::Architecture> archs;
-  std::vector<Ghn::EstimateCache> caches;
-  std::vector<Ghn::Policy> policies;
+  std::vector<typename G::EstimateCache> caches;
+  std::vector<typename G::Policy> policies;
   Index params = 0;
 
-  explicit MetaBatch(const Ghn& ghn) {
+  explicit MetaBatch(const G& ghn) {
     static const auto space = arch::SearchSpace::mlp();
     core::Rng rng{3};
     for (std::size_t id : arch::Sampler(arch::SamplingMode::biased, space).sample(rng, 16))
@@ -108,9 +114,10 @@ struct MetaBatch {
 // The GHN part of one HyperPPO minibatch: estimate and backward for a meta-batch. Batched = 1 is
 // what the trainer does (estimate_batch / backward_batch: decoder rows visited once for all 16);
 // batched = 0, the in-run baseline, is one architecture after the other (same result).
+template <int F>
 void BM_MetaBatch(benchmark::State& state) {
   const bool batched = state.range(0) != 0;
-  Ghn& ghn = shared_ghn();
+  auto& ghn = shared_ghn<F>();
   MetaBatch batch(ghn);
   auto& [archs, caches, policies, params] = batch;
   for (auto _ : state) {
@@ -129,8 +136,9 @@ void BM_MetaBatch(benchmark::State& state) {
 // Data-parallel HyperPPO: accumulating one rank's factored decoder gradients (the records of a
 // meta-batch, as above). Every rank applies the records of every rank, so this is the compute
 // that the factored exchange adds per extra rank and minibatch.
+template <int F>
 void BM_ApplyFactored(benchmark::State& state) {
-  Ghn& ghn = shared_ghn();
+  auto& ghn = shared_ghn<F>();
   MetaBatch batch(ghn);
   ghn.estimate_batch(batch.archs, batch.caches, batch.policies);
   std::vector<float> records;
@@ -144,9 +152,10 @@ void BM_ApplyFactored(benchmark::State& state) {
 }
 
 // What every HyperPPO minibatch also pays whatever its size: the gradient-norm clip and the dense
-// Adam step (moments, update, zeroing) over all 8.5 M GHN parameters.
+// Adam step (moments, update, zeroing) over all GHN parameters (8.5 M at width 128, 2.2 M at 32).
+template <int F>
 void BM_GhnOptimizerStep(benchmark::State& state) {
-  Ghn& ghn = shared_ghn();
+  auto& ghn = shared_ghn<F>();
   core::Adam adam(core::AdamConfig{});
   for (auto _ : state) {
     benchmark::DoNotOptimize(core::clip_grad_norm(1.0, ghn));
@@ -159,9 +168,10 @@ void BM_GhnOptimizerStep(benchmark::State& state) {
 // as many floats as the GHN has) passed over once per chunk with almost no arithmetic. range(0) =
 // 1: with the gradient (read and zeroed, what the dense step moves: 4 arrays read, 4 written);
 // 0: without it (3 read, 3 written, the least any exact dense Adam step can move).
+template <int F>
 void BM_OptimizerTrafficFloor(benchmark::State& state) {
   const bool with_grad = state.range(0) != 0;
-  const Index n = core::num_params(shared_ghn());
+  const Index n = core::num_params(shared_ghn<F>());
   Eigen::ArrayXf value = Eigen::ArrayXf::Constant(n, 1.0f), grad = Eigen::ArrayXf::Zero(n),
                  m = Eigen::ArrayXf::Zero(n), v = Eigen::ArrayXf::Zero(n);
   constexpr Index chunk = 1024;
@@ -221,10 +231,22 @@ BENCHMARK_TEMPLATE(BM_EstimateBackward, false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_EstimateBackward, true)
     ->Name("BM_EstimateBackward_FullDecode")
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_MetaBatch)->ArgName("batched")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_ApplyFactored)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_GhnOptimizerStep)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_OptimizerTrafficFloor)
+BENCHMARK_TEMPLATE(BM_MetaBatch, 128)
+    ->ArgName("batched")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_MetaBatch, 32)->ArgName("batched")->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ApplyFactored, 128)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ApplyFactored, 32)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_GhnOptimizerStep, 128)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_GhnOptimizerStep, 32)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_OptimizerTrafficFloor, 128)
+    ->ArgName("with_grad")
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_OptimizerTrafficFloor, 32)
     ->ArgName("with_grad")
     ->Arg(1)
     ->Arg(0)

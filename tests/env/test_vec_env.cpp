@@ -113,6 +113,45 @@ TEST_CASE("VecEnv seeds env i from (seed, i), auto-resets and records episodes",
   CHECK(envs.env(0).theta() == reference[0].theta());
 }
 
+TEST_CASE("VecEnv steps only the environments flagged active", "[env][vec_env]") {
+  const Index n = 5;
+  for (int threads : {1, 2}) {
+    VecEnv<Pendulum> masked(n, 3, threads), full(n, 3, threads);
+    masked.set_serial_below(0);
+    masked.reset();
+    full.reset();
+    // Env 1 stops after 50 steps and env 3 never moves; the others step as in a full VecEnv, and
+    // env 4 crosses its auto-reset at step 200.
+    std::vector<char> active{1, 1, 1, 0, 1};
+    const Matrix<double, 3, 1> still = masked.observations().col(3);
+    const Matrix<double, 1, Dynamic> actions = Matrix<double, 1, Dynamic>::Constant(1, n, -0.4);
+    for (int t = 1; t <= 210; ++t) {
+      if (t == 51) active[1] = 0;
+      const Matrix<double, 3, 1> paused = masked.observations().col(1);
+      masked.step(actions, active);
+      full.step(actions);
+      for (Index i : {0, 2, 4}) {
+        const auto u = static_cast<std::size_t>(i);
+        REQUIRE(masked.observations().col(i) == full.observations().col(i));
+        REQUIRE(masked.rewards()[i] == full.rewards()[i]);
+        REQUIRE(masked.truncated()[u] == full.truncated()[u]);
+      }
+      REQUIRE(masked.observations().col(3) == still);
+      REQUIRE(masked.rewards()[3] == 0.0);
+      if (t > 50) {
+        REQUIRE(masked.observations().col(1) == paused);
+        REQUIRE_FALSE(masked.truncated()[1]);
+      }
+    }
+    // The three active envs each finished one 200-step episode; the paused ones none.
+    const auto episodes = masked.take_finished_episodes();
+    REQUIRE(episodes.size() == 3);
+    for (const auto& episode : episodes) CHECK(episode.env_index % 2 == 0);
+    CHECK_THROWS_WITH(masked.step(actions, std::vector<char>(4, 1)),
+                      Catch::Contains("4 activity flags") && Catch::Contains("(5)"));
+  }
+}
+
 TEST_CASE("VecEnv rejects bad actions and bad sizes", "[env][vec_env]") {
   VecEnv<Pendulum> envs(4, 1, 2);
   envs.reset();

@@ -26,6 +26,7 @@
 #include <concepts>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <thread>
 #include <type_traits>
@@ -128,32 +129,17 @@ class VecEnv {
   // others have stepped and some not, so call reset() before stepping again.
   template <class Derived>
   void step(const Eigen::MatrixBase<Derived>& actions) {
-    core::require(actions.rows() == act_dim && actions.cols() == size(),
-                  "VecEnv::step: actions are ", actions.rows(), " x ", actions.cols(),
-                  ", expected ", act_dim, " x ", size());
-    action_data_ = contiguous_actions(actions);
-    if (action_data_ == nullptr) {
-      actions_ = actions.template cast<double>();
-      action_data_ = actions_.data();
-    }
-    const Eigen::Map<const Actions> checked(action_data_, act_dim, size());
-    // One vectorised test on the calling thread (a serial share of every step); the element-wise
-    // search only to name the offending entry.
-    if (!checked.allFinite())
-      for (Index i = 0; i < size(); ++i)
-        for (Index k = 0; k < act_dim; ++k)
-          core::require(std::isfinite(checked(k, i)), "VecEnv::step: env ", i, " action[", k,
-                        "] = ", checked(k, i), ", expected a finite value");
-    run(Job::step);
-    action_data_ = nullptr;
-    if (ended_.load(std::memory_order_relaxed) == 0) return;
-    for (Index i = 0; i < size(); ++i) {
-      const auto u = static_cast<std::size_t>(i);
-      if (!terminated_[u] && !truncated_[u]) continue;
-      finished_.push_back({i, episode_return_[u], episode_length_[u], infos_[u]});
-      episode_return_[u] = 0.0;
-      episode_length_[u] = 0;
-    }
+    step_where(actions, nullptr);
+  }
+
+  // step() of the environments i with active[i] != 0 alone (n entries): the others neither move
+  // nor reset, and report reward 0, no ending, and their observation from before. For evaluations
+  // that fill part of the VecEnv, or whose episodes end at different times.
+  template <class Derived>
+  void step(const Eigen::MatrixBase<Derived>& actions, std::span<const char> active) {
+    core::require(static_cast<Index>(active.size()) == size(), "VecEnv::step: ", active.size(),
+                  " activity flags, expected one per environment (", size(), ")");
+    step_where(actions, active.data());
   }
 
   [[nodiscard]] const Observations& observations() const { return observations_; }
@@ -254,6 +240,37 @@ class VecEnv {
     return nullptr;
   }
 
+  template <class Derived>
+  void step_where(const Eigen::MatrixBase<Derived>& actions, const char* active) {
+    core::require(actions.rows() == act_dim && actions.cols() == size(),
+                  "VecEnv::step: actions are ", actions.rows(), " x ", actions.cols(),
+                  ", expected ", act_dim, " x ", size());
+    action_data_ = contiguous_actions(actions);
+    if (action_data_ == nullptr) {
+      actions_ = actions.template cast<double>();
+      action_data_ = actions_.data();
+    }
+    const Eigen::Map<const Actions> checked(action_data_, act_dim, size());
+    // One vectorised test on the calling thread (a serial share of every step); the element-wise
+    // search only to name the offending entry.
+    if (!checked.allFinite())
+      for (Index i = 0; i < size(); ++i)
+        for (Index k = 0; k < act_dim; ++k)
+          core::require(std::isfinite(checked(k, i)), "VecEnv::step: env ", i, " action[", k,
+                        "] = ", checked(k, i), ", expected a finite value");
+    active_ = active;
+    run(Job::step);
+    action_data_ = nullptr;
+    if (ended_.load(std::memory_order_relaxed) == 0) return;
+    for (Index i = 0; i < size(); ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      if (!terminated_[u] && !truncated_[u]) continue;
+      finished_.push_back({i, episode_return_[u], episode_length_[u], infos_[u]});
+      episode_return_[u] = 0.0;
+      episode_length_[u] = 0;
+    }
+  }
+
   void run(Job job) {
     job_ = job;
     ended_.store(0, std::memory_order_relaxed);
@@ -319,6 +336,8 @@ class VecEnv {
       for (Index i = begin; i < end; ++i) {
         if (job_ == Job::reset)
           observation_column<E>(observations_, i) = start_episode(i);
+        else if (active_ != nullptr && active_[i] == 0)
+          stand_still(i);
         else
           ended += step_one(i) ? 1 : 0;
       }
@@ -332,6 +351,13 @@ class VecEnv {
   typename E::Observation start_episode(Index i) {
     const auto u = static_cast<std::size_t>(i);
     return envs_[u]->reset(episode_seeds_[u].next_u64());
+  }
+
+  void stand_still(Index i) {
+    const auto u = static_cast<std::size_t>(i);
+    rewards_[i] = 0.0;
+    terminated_[u] = 0;
+    truncated_[u] = 0;
   }
 
   // Returns whether env i's episode ended (and a new one started).
@@ -364,6 +390,7 @@ class VecEnv {
   Observations final_observations_;
   Actions actions_;                      // a copy of step()'s actions when they are not doubles
   const double* action_data_ = nullptr;  // this step's actions, act_dim x n column-major
+  const char* active_ = nullptr;         // this step's activity flags; nullptr: all step
   Eigen::VectorXd rewards_;
   std::vector<char> terminated_;
   std::vector<char> truncated_;

@@ -6,17 +6,17 @@
 // How the work is laid out. Policy i runs `episodes` episodes, in `episodes` neighbouring
 // environments at once, so its forward pass is one batch of exactly `episodes` columns; a wave
 // fills the VecEnv with floor(n / episodes) policies (the remaining n mod episodes environments
-// idle) and lasts until its longest episode ends. Environments are stepped in parallel by the
-// VecEnv's threads; the forward passes of a wave's policies are split over as many threads
-// (EvalOptions::threads) of a core::ThreadPool created once per call.
+// idle) and lasts until its longest episode ends. Only environments with a running episode are
+// stepped (VecEnv::step with activity flags), in parallel by the VecEnv's threads; the forward
+// passes of a wave's policies are split over as many threads (EvalOptions::threads) of a
+// core::ThreadPool created once per call.
 //
 // Common start states. Episode k of every policy starts from the same state: environment j is
 // reset with episode_seed(seed, k) through VecEnv::env(j).reset, bypassing the VecEnv's own
 // episode seeds. Differences between rows therefore come from the policies, not from the luck of
 // the draw, and the table is bitwise identical for any number of environments (>= episodes) and
-// threads. The VecEnv is reset() at the start (environments left idle by a wave are stepped with
-// zero actions, so they must hold a valid episode) and at the end, so a training VecEnv would
-// restart its episodes; evaluate on a VecEnv of its own.
+// threads. The VecEnv is reset() at the start and at the end, so a training VecEnv would restart
+// its episodes; evaluate on a VecEnv of its own.
 
 #include <algorithm>
 #include <cmath>
@@ -149,7 +149,9 @@ ResultTable evaluate_all_erased(const std::function<Policy(std::size_t)>& policy
   Matrix<double> observations(obs_dim, used);
   Batch<Scalar, obs_dim> normalised(obs_dim, used);
   Matrix<double> actions = Matrix<double>::Zero(act_dim, n);
-  std::vector<char> running(static_cast<std::size_t>(used), 0);
+  // One flag per environment: only running episodes are stepped (a wave that fills part of the
+  // VecEnv, and episodes that ended early, cost nothing).
+  std::vector<char> running(static_cast<std::size_t>(n), 0);
   std::vector<double> episode_return(static_cast<std::size_t>(used), 0.0);
   std::vector<core::Rng> noise(static_cast<std::size_t>(used), noise_root);
   std::vector<std::vector<Info>> step_infos(with_metrics ? static_cast<std::size_t>(used) : 0);
@@ -222,7 +224,7 @@ ResultTable evaluate_all_erased(const std::function<Policy(std::size_t)>& policy
       auto active_normalised = normalised.leftCols(active_columns);
       obs_norm.normalize(observations.leftCols(active_columns), active_normalised);
       pool.parallel_chunks(static_cast<Index>(wave), 1, forward_policies);
-      envs.step(actions);
+      envs.step(actions, running);
       const auto& rewards = envs.rewards();
       for (Index j = 0; j < active_columns; ++j) {
         const auto u = static_cast<std::size_t>(j);
