@@ -22,9 +22,9 @@ foreach(dir IN LISTS nasrl_example_dirs)
   nasrl_native(${name})
 endforeach()
 
-# The main job's GHN size (the weight decoder's feature width). 32 trains in about half the time
-# of the HyperPPO reference's 128 and found policies at least as good (README, "A narrower GHN
-# decoder"); 128 stays one option away.
+# The main job's GHN size (the weight decoder's feature width). 32 trains faster than the
+# HyperPPO reference's 128 and exported better small policies on the paired seeds (README, "The
+# main job"); 128 stays one option away.
 set(NASRL_MAIN_JOB_GHN_FEATURES 32 CACHE STRING
     "hyperppo_quadrotor: the GHN weight decoder's feature width (128 = the HyperPPO reference)")
 if(NOT NASRL_MAIN_JOB_GHN_FEATURES MATCHES "^[1-9][0-9]*$")
