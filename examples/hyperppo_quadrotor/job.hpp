@@ -84,7 +84,7 @@ struct Options {
   // the goal they see (ShiftedQuad), as a firmware adds it to the exported 18-input policy;
   // training is unchanged. On by default (README, "The main job"); off in the
   // NASRL_MAIN_JOB_ERROR_INTEGRAL build, whose policies read the integral themselves.
-  bool goal_shift = Quad::obs_dim == nasrl::env::bullet::Quadrotor::obs_dim;
+  bool goal_shift = Quad::obs_dim == ShiftedQuad::obs_dim;
 };
 
 // Flags that the CLI parser cannot check: a clear error naming the flag.

@@ -175,10 +175,7 @@ ResultTable evaluate_all_erased(const std::function<Policy(std::size_t)>& policy
       for (Index e = 0; e < episodes; ++e) {
         const Index j = begin + e;
         const auto u = static_cast<std::size_t>(j);
-        if (!running[u]) {
-          actions.col(j).setZero();
-          continue;
-        }
+        if (!running[u]) continue;  // not stepped: its last action stands
         for (Index k = 0; k < act_dim; ++k) {
           actions(k, j) = static_cast<double>(mean(k, e));
           if (stochastic) actions(k, j) += action_std[k] * noise[u].normal();
@@ -218,7 +215,7 @@ ResultTable evaluate_all_erased(const std::function<Policy(std::size_t)>& policy
                                   static_cast<std::size_t>(episode));
       if (with_metrics) step_infos[u].clear();
     }
-    actions.setZero();  // idle environments get a zero action
+    actions.setZero();  // idle environments are not stepped, but VecEnv checks every action
     Index still_running = active_columns;
     while (still_running > 0) {
       auto active_normalised = normalised.leftCols(active_columns);
