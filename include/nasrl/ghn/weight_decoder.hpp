@@ -21,6 +21,7 @@
 #include "nasrl/core/param.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/ghn/config.hpp"
+#include "nasrl/ghn/tile_row_gradient.hpp"
 #include "nasrl/ghn/tiles.hpp"
 #include "nasrl/nn/linear_relu.hpp"
 #include "nasrl/nn/loops.hpp"
@@ -66,11 +67,11 @@ class WeightDecoder {
       std::size_t group = 0;             // its (m, l) in the batch
       Index index = 0;
     };
-    // One task's rows_per_task tile rows: the layers that use the current row (indices into
-    // layers), their normalised gradients of that row (one column each), and their feature
-    // gradients summed over the task's rows (one column per layer).
+    // One task's rows_per_task tile rows: the layers that use the current row (their part in
+    // the row's gradient pass), their normalised gradients of that row (one column each), and
+    // their feature gradients summed over the task's rows (one column per layer).
     struct RowTask {
-      std::vector<std::size_t> active;
+      std::vector<detail::TileRowLayer<Scalar>> layers;
       Matrix<Scalar> tile_rows;
       Matrix<Scalar> feature_grad;
     };
@@ -210,7 +211,7 @@ class WeightDecoder {
     if (g.tasks.size() < tasks) g.tasks.resize(tasks);  // grows only: no allocation once warm
     parallel(tasks, [&](std::size_t t) {
       auto& task = g.tasks[t];
-      task.active.resize(static_cast<std::size_t>(layers));
+      task.layers.reserve(static_cast<std::size_t>(layers));
       if (task.tile_rows.cols() < layers) task.tile_rows.resize(tile, layers);
       if (task.feature_grad.cols() < layers) task.feature_grad.resize(d2, layers);
       task.feature_grad.leftCols(layers).setZero();
@@ -308,63 +309,29 @@ class WeightDecoder {
 
  private:
   // Tile row r of every layer that uses it: the normalised row gradients into task.tile_rows
-  // (and the factored records), then one pass over the row's decoder columns.
+  // (and the factored records), then the row's gradient pass (ghn/tile_row_gradient.hpp).
   template <class GradOf>
   void backward_tile_row(Index r, GradOf& grad_of, GradWorkspace& g,
                          typename GradWorkspace::RowTask& task, std::vector<Scalar>* factored) {
-    Index active = 0;
+    task.layers.clear();
     for (std::size_t k = 0; k < g.layers.size(); ++k) {
       const auto& layer = g.layers[k];
       if (r >= layer.rows) continue;
       const auto& grad = grad_of(layer.group, layer.index);
-      auto row = task.tile_rows.col(active).head(layer.cols);
+      auto row = task.tile_rows.col(static_cast<Index>(task.layers.size())).head(layer.cols);
       detail::gather_tile_row(grad, r, tile, layer.cols, row);
       row *= normaliser(grad.cols());
       if (factored != nullptr)
         Eigen::Map<Vector<Scalar>>(factored->data() + layer.record + 2 + d2 + r * layer.cols,
                                    layer.cols) = row;
-      task.active[static_cast<std::size_t>(active++)] = k;
+      task.layers.push_back({layer.features, row.data(), layer.cols,
+                             task.feature_grad.col(static_cast<Index>(k)).data()});
     }
-    accumulate_tile_row(r, g, task, active, factored == nullptr);
-  }
-
-  // One pass over the decoder columns of tile row r for the layers task.active[0:active] (their
-  // row gradients in task.tile_rows): a column's weight gradient is loaded once and updated by
-  // every layer in turn (with_weights), and every layer's feature gradient (in task) gets the
-  // column's weights times its entry. A rank-1 update and a matrix-vector product per layer
-  // instead would read the row's d2 x T block (128 KiB by default, from L2) twice per layer. Per
-  // output the sums run over the layers in (m, l) order, as apply_factored's do.
-  void accumulate_tile_row(Index r, const GradWorkspace& g, typename GradWorkspace::RowTask& task,
-                           Index active, bool with_weights) {
-    Index width = 0;
-    for (Index a = 0; a < active; ++a)
-      width = std::max(width, g.layers[task.active[static_cast<std::size_t>(a)]].cols);
-    // Loops of the compile-time length d2 over a local accumulator: the compiler keeps it in
-    // vector registers across the layers.
-    std::array<Scalar, static_cast<std::size_t>(d2)> weight_grad;
-    for (Index j = 0; j < width; ++j) {
-      const Index column = r * tile + j;
-      const Scalar* weights = out_weight.value.col(column).data();
-      Scalar* stored_grad = out_weight.grad.col(column).data();
-      Scalar bias_grad = out_bias.grad(column, 0);
-      if (with_weights) std::copy_n(stored_grad, d2, weight_grad.begin());
-      for (Index a = 0; a < active; ++a) {
-        const std::size_t k = task.active[static_cast<std::size_t>(a)];
-        const auto& layer = g.layers[k];
-        if (j >= layer.cols) continue;
-        const Scalar x = task.tile_rows(j, a);
-        if (with_weights) {
-          for (std::size_t i = 0; i < weight_grad.size(); ++i)
-            weight_grad[i] += x * layer.features[i];
-          bias_grad += x;
-        }
-        Scalar* feature_grad = task.feature_grad.col(static_cast<Index>(k)).data();
-        for (Index i = 0; i < d2; ++i) feature_grad[i] += x * weights[i];
-      }
-      if (!with_weights) continue;
-      std::copy_n(weight_grad.begin(), d2, stored_grad);
-      out_bias.grad(column, 0) = bias_grad;
-    }
+    const Index column = r * tile;
+    detail::TileRowGradient<Scalar, d2>::accumulate(
+        task.layers, out_weight.value.col(column).data(),
+        factored == nullptr ? out_weight.grad.col(column).data() : nullptr,
+        out_bias.grad.data() + column);
   }
 
   template <class Self, class F>
