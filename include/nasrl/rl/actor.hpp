@@ -6,9 +6,11 @@
 // (HyperPPO's GhnActor, in hyper_ppo.hpp, estimates its policies with a graph hypernetwork.)
 //
 // Actor interface used by rl::Trainer:
-//   groups(), begin_iteration(rng), policy(m), architecture_id(m), critic_features(m, out),
-//   refresh(pool) before each minibatch's losses, accumulate(pool, beside) after the policies'
-//   backward (runs beside() once, on the pool if the actor has parallel work of its own),
+//   groups(), begin_iteration(rng, pool) (the iteration's policies, ready to act), policy(m),
+//   architecture_id(m), critic_features(m, out), refresh(pool) after each optimiser step but
+//   an iteration's last (the policies again, from the stepped parameters), accumulate(pool,
+//   beside) after the policies' backward (runs beside() once, on the pool if the actor has
+//   parallel work of its own),
 //   visit_params(f) over the trainable parameters, save(writer, prefix), load(reader, prefix).
 
 #include <cmath>
@@ -47,7 +49,7 @@ class FixedActor {
   }
 
   [[nodiscard]] std::size_t groups() const { return 1; }
-  void begin_iteration(core::Rng&) {}
+  void begin_iteration(core::Rng&, core::ThreadPool&) {}
   Policy& policy(std::size_t) { return policy_; }
   const Policy& policy(std::size_t) const { return policy_; }
   [[nodiscard]] std::size_t architecture_id(std::size_t) const { return 0; }

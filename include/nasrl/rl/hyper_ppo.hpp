@@ -44,15 +44,15 @@ class GhnActor {
 
   [[nodiscard]] std::size_t groups() const { return caches_.size(); }
 
-  void begin_iteration(core::Rng& rng) {
+  void begin_iteration(core::Rng& rng, core::ThreadPool& pool) {
     ids_ = sampler_.sample(rng, caches_.size());
     policies_.clear();
     archs_.clear();
-    for (std::size_t m = 0; m < ids_.size(); ++m) {
-      archs_.push_back(space_->at(ids_[m]));
-      policies_.push_back(ghn_.make_policy(archs_[m]));
-      ghn_.estimate(archs_[m], caches_[m], policies_[m]);
+    for (std::size_t id : ids_) {
+      archs_.push_back(space_->at(id));
+      policies_.push_back(ghn_.make_policy(archs_.back()));
     }
+    estimate(pool);
   }
 
   Policy& policy(std::size_t m) { return policies_[m]; }
@@ -71,11 +71,10 @@ class GhnActor {
   }
 
   // The GHN parameters changed since the last estimate (an Adam step): estimate all sampled
-  // architectures again, in one batch (the decoder is read once for all), on the pool.
+  // architectures again.
   void refresh(core::ThreadPool& pool) {
     for (auto& policy : policies_) core::zero_grad(policy);
-    ghn_.estimate_batch(archs_, caches_, policies_,
-                        [&](std::size_t n, auto&& task) { pool.parallel_for(n, task); });
+    estimate(pool);
   }
   // After the policies' backward: their gradients into the GHN's, in one batch, the decoder
   // pass's blocks on the pool with `beside` (the trainer's critic) as one more task.
@@ -137,6 +136,13 @@ class GhnActor {
   [[nodiscard]] const arch::SearchSpace& space() const { return *space_; }
 
  private:
+  // The sampled architectures' weights in one batch (the decoder is read once for all), on the
+  // pool.
+  void estimate(core::ThreadPool& pool) {
+    ghn_.estimate_batch(archs_, caches_, policies_,
+                        [&](std::size_t n, auto&& task) { pool.parallel_for(n, task); });
+  }
+
   const arch::SearchSpace* space_;
   Ghn ghn_;
   arch::Sampler sampler_;

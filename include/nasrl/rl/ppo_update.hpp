@@ -78,11 +78,11 @@ class PpoUpdate {
           for (std::size_t m = 0; m < s.groups; ++m)
             slice_observer_(m, rollout.mb_inputs.middleCols(static_cast<Index>(m) * rollout.slice(),
                                                             rollout.slice()));
-        // The actor estimates all policies (HyperPPO: one batched GHN pass on the pool); the
-        // architectures' losses and policy backward passes are independent and run in parallel;
-        // the GHN backward (shared gradients, its decoder pass on the pool) runs with the critic
-        // as one more task.
-        s.actor.refresh(s.pool);
+        // After a step the actor estimates all policies again (HyperPPO: one batched GHN pass on
+        // the pool; the first minibatch uses begin_iteration's); the architectures' losses and
+        // policy backward passes are independent and run in parallel; the GHN backward (shared
+        // gradients, its decoder pass on the pool) runs with the critic as one more task.
+        if (updates > 0) s.actor.refresh(s.pool);
         s.pool.parallel_for(s.groups, [&](std::size_t m) { policy_loss_of(s, m, loss_config); });
         for (std::size_t m = 0; m < s.groups; ++m) {
           minibatch += group_[m].stats;

@@ -33,7 +33,7 @@ class RolloutCollection {
 
   // One rollout of s.steps steps from s.current_obs (the envs must have been reset).
   void collect(State& s) {
-    s.actor.begin_iteration(s.rng);
+    s.actor.begin_iteration(s.rng, s.pool);
     std::vector<std::size_t>& ids = architecture_ids_;  // kept: no allocation per iteration
     ids.resize(s.groups);
     for (std::size_t m = 0; m < s.groups; ++m) ids[m] = s.actor.architecture_id(m);

@@ -31,8 +31,9 @@ namespace nasrl::rl {
 
 // The policy side of a trainer (FixedActor for PPO, GhnActor for HyperPPO): `groups()` policies
 // per iteration, one per architecture, each acting on a contiguous chunk of the environments.
-// refresh(pool) runs before each minibatch's losses; accumulate(pool, beside) after the
-// policies' backward, running beside() once (on the pool if the actor has parallel work).
+// begin_iteration makes them; refresh(pool) makes them again after each optimiser step but an
+// iteration's last; accumulate(pool, beside) runs after the policies' backward, running beside()
+// once (on the pool if the actor has parallel work).
 namespace detail {
 struct NothingBeside {
   void operator()() const {}
@@ -47,7 +48,7 @@ concept TrainerActor = requires(A& actor, const A& const_actor, std::size_t m, c
   { A::per_architecture_std } -> std::convertible_to<bool>;
   { A::critic_feature_dim } -> std::convertible_to<int>;
   { const_actor.groups() } -> std::convertible_to<std::size_t>;
-  actor.begin_iteration(rng);
+  actor.begin_iteration(rng, pool);
   actor.policy(m);
   { const_actor.architecture_id(m) } -> std::convertible_to<std::size_t>;
   actor.refresh(pool);
