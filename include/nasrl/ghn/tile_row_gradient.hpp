@@ -111,8 +111,8 @@ class TileRowGradient {
         const Scalar x = rows[b][j];
         const Packet xs = ei::pset1<Packet>(x);
         for (std::size_t p = 0; p < packets; ++p) {
-          if constexpr (WithWeights) g[p] = ei::pmadd(xs, features[b][p], g[p]);
-          sums[b][p] = ei::pmadd(xs, w[p], sums[b][p]);
+          if constexpr (WithWeights) g[p] = multiply_add(xs, features[b][p], g[p]);
+          sums[b][p] = multiply_add(xs, w[p], sums[b][p]);
         }
         bias += x;
       }
@@ -139,8 +139,8 @@ class TileRowGradient {
         for (std::size_t p = 0; p < packets; ++p) {
           Scalar* sum = layer.feature_grad + p * lanes;
           if constexpr (WithWeights)
-            g[p] = ei::pmadd(xs, ei::ploadu<Packet>(layer.features + p * lanes), g[p]);
-          ei::pstoreu(sum, ei::pmadd(xs, w[p], ei::ploadu<Packet>(sum)));
+            g[p] = multiply_add(xs, ei::ploadu<Packet>(layer.features + p * lanes), g[p]);
+          ei::pstoreu(sum, multiply_add(xs, w[p], ei::ploadu<Packet>(sum)));
         }
         bias += x;
       }
@@ -148,6 +148,12 @@ class TileRowGradient {
     }
   }
 
+  // x * y + sum as a product and a sum, not Eigen's pmadd (an explicit FMA where the target has
+  // one): the compiler contracts them exactly where it contracts the rest of the library's
+  // products, WeightDecoder::apply_factored's included, so both stay bitwise equal in any build.
+  static Packet multiply_add(const Packet& x, const Packet& y, const Packet& sum) {
+    return Eigen::internal::padd(Eigen::internal::pmul(x, y), sum);
+  }
   // A column's weights, and (WithWeights) its weight gradient; returns its bias gradient.
   template <bool WithWeights>
   static Scalar load(const Scalar* weights, const Scalar* weight_grad, const Scalar* bias_grad,
