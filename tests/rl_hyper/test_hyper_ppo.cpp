@@ -183,3 +183,35 @@ TEST_CASE("HyperPPO gives bitwise the same parameters with 1, 2 and 3 threads", 
   REQUIRE(one == run(2));
   REQUIRE(one == run(3));
 }
+
+// PpoUpdate re-estimates the policies only after an optimiser step: the ones begin_iteration
+// made must already be the GHN's estimates of the sampled architectures.
+TEST_CASE("GhnActor's iteration policies are the GHN's estimates, as a refresh would make them",
+          "[hyperppo]") {
+  const auto space = arch::SearchSpace::mlp({4, 8, 16, 64}, 3);
+  constexpr ghn::GhnConfig ghn_config{.decoder_features = 16, .max_tile = 8};  // tiled layers
+  core::Rng rng{3};
+  rl::GhnActor<float, 3, ghn_config> actor(space, 3, 1, 4, arch::SamplingMode::biased, rng);
+  core::ThreadPool pool(2);
+  core::Rng sample{17};
+  actor.begin_iteration(sample, pool);
+  auto weights_of = [&] {
+    std::vector<Matrix<float>> all;
+    for (std::size_t m = 0; m < actor.groups(); ++m)
+      actor.policy(m).visit_params([&](auto& p) { all.push_back(p.value); });
+    return all;
+  };
+  std::vector<Matrix<float>> estimated;
+  for (std::size_t m = 0; m < actor.groups(); ++m)
+    actor.ghn().estimate(space.at(actor.architecture_id(m))).visit_params([&](auto& p) {
+      estimated.push_back(p.value);
+    });
+  const auto made = weights_of();
+  REQUIRE(made.size() == estimated.size());
+  for (std::size_t i = 0; i < made.size(); ++i)
+    CHECK((made[i].array() == estimated[i].array()).all());
+  actor.refresh(pool);
+  const auto refreshed = weights_of();
+  for (std::size_t i = 0; i < made.size(); ++i)
+    CHECK((refreshed[i].array() == made[i].array()).all());
+}
