@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <nasrl/core/rng.hpp>
 #include <nasrl/env/pendulum.hpp>
 #include <nasrl/env/vec_env.hpp>
@@ -147,6 +148,12 @@ TEST_CASE("VecEnv steps only the environments flagged active", "[env][vec_env]")
     const auto episodes = masked.take_finished_episodes();
     REQUIRE(episodes.size() == 3);
     for (const auto& episode : episodes) CHECK(episode.env_index % 2 == 0);
+    // An inactive environment's action is not read, so it need not be finite.
+    Matrix<double, 1, Dynamic> unread = actions;
+    unread(0, 3) = std::numeric_limits<double>::quiet_NaN();
+    CHECK_NOTHROW(masked.step(unread, active));
+    unread(0, 0) = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_WITH(masked.step(unread, active), Catch::Contains("env 0 action[0]"));
     CHECK_THROWS_WITH(masked.step(actions, std::vector<char>(4, 1)),
                       Catch::Contains("4 activity flags") && Catch::Contains("(5)"));
   }

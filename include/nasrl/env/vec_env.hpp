@@ -133,8 +133,9 @@ class VecEnv {
   }
 
   // step() of the environments i with active[i] != 0 alone (n entries): the others neither move
-  // nor reset, and report reward 0, no ending, and their observation from before. For evaluations
-  // that fill part of the VecEnv, or whose episodes end at different times.
+  // nor reset, and report reward 0, no ending, and their observation from before; their actions
+  // are not read. For evaluations that fill part of the VecEnv, or whose episodes end at
+  // different times.
   template <class Derived>
   void step(const Eigen::MatrixBase<Derived>& actions, std::span<const char> active) {
     core::require(static_cast<Index>(active.size()) == size(), "VecEnv::step: ", active.size(),
@@ -252,10 +253,10 @@ class VecEnv {
     }
     const Eigen::Map<const Actions> checked(action_data_, act_dim, size());
     // One vectorised test on the calling thread (a serial share of every step); the element-wise
-    // search only to name the offending entry.
+    // search only to name the offending entry of an environment that steps.
     if (!checked.allFinite())
       for (Index i = 0; i < size(); ++i)
-        for (Index k = 0; k < act_dim; ++k)
+        for (Index k = 0; k < act_dim && (active == nullptr || active[i] != 0); ++k)
           core::require(std::isfinite(checked(k, i)), "VecEnv::step: env ", i, " action[", k,
                         "] = ", checked(k, i), ", expected a finite value");
     active_ = active;

@@ -148,6 +148,8 @@ ResultTable evaluate_all_erased(const std::function<Policy(std::size_t)>& policy
   const Index used = policies_per_wave * episodes;
   Matrix<double> observations(obs_dim, used);
   Batch<Scalar, obs_dim> normalised(obs_dim, used);
+  // Columns of environments that do not step are not read; zero keeps the VecEnv's finiteness
+  // test on its vectorised path.
   Matrix<double> actions = Matrix<double>::Zero(act_dim, n);
   // One flag per environment: only running episodes are stepped (a wave that fills part of the
   // VecEnv, and episodes that ended early, cost nothing).
@@ -215,7 +217,6 @@ ResultTable evaluate_all_erased(const std::function<Policy(std::size_t)>& policy
                                   static_cast<std::size_t>(episode));
       if (with_metrics) step_infos[u].clear();
     }
-    actions.setZero();  // idle environments are not stepped, but VecEnv checks every action
     Index still_running = active_columns;
     while (still_running > 0) {
       auto active_normalised = normalised.leftCols(active_columns);
