@@ -20,6 +20,7 @@
 
 #include <unistd.h>
 
+#include "nasrl/core/atomic_file.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/nn/darts/op.hpp"
 #include "nasrl/nn/darts/random_search.hpp"
@@ -58,9 +59,8 @@ inline nlohmann::json to_json(const std::string& method, const Outcome& o,
 // Through a temporary file of this process: a reader never sees half a file, and processes that
 // run other methods of the same seed do not share the temporary.
 inline void write_json(const fs::path& path, const nlohmann::json& json) {
-  const fs::path temp = fs::path(path) += ".tmp" + std::to_string(::getpid());
-  std::ofstream(temp) << json.dump(2) << "\n";
-  fs::rename(temp, path);
+  nasrl::core::write_file_atomically(path, json.dump(2) + "\n", "darts_study",
+                                     ".tmp" + std::to_string(::getpid()));
 }
 
 inline nlohmann::json read_json(const fs::path& path) {

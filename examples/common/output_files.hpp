@@ -8,24 +8,24 @@
 #include <iostream>
 #include <string>
 
-#include "nasrl/core/error.hpp"
+#include "nasrl/core/atomic_file.hpp"
 
 namespace nasrl_examples {
 
+// Replaces the file whole (a run killed while writing keeps the previous version).
 inline void write_text(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path);
-  nasrl::core::require(static_cast<bool>(out), "cannot write '", path.string(), "'");
-  out << text;
+  nasrl::core::write_file_atomically(path, text, "write_text");
 }
 
 // The rows of a CSV (without its header) whose first column, an iteration or env-step count, is at
-// most `last`: what a run resumed from a checkpoint keeps of the rows it wrote before.
+// most `last`: what a run resumed from a checkpoint keeps of the rows it wrote before. A last line
+// without its newline is a row torn by a kill while appending, and is dropped.
 inline std::string csv_rows_up_to(const std::filesystem::path& path, long last) {
   std::ifstream in(path);
   std::string line;
   std::string rows;
   for (bool header = true; std::getline(in, line); header = false)
-    if (!header && !line.empty() && std::stol(line.substr(0, line.find(','))) <= last)
+    if (!header && !in.eof() && !line.empty() && std::stol(line.substr(0, line.find(','))) <= last)
       rows += line + "\n";
   return rows;
 }

@@ -33,6 +33,7 @@
 #include "../common/ppo_cli.hpp"
 #include "../common/seed_stats.hpp"
 #include "../common/stop_on_signal.hpp"
+#include "nasrl/core/atomic_file.hpp"
 #include "nasrl/env/bullet/walker.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/smoothness.hpp"
@@ -214,7 +215,7 @@ void train_and_evaluate(const std::string& arch, Policy policy, rl::PpoConfig co
       {"ldlj", row.metrics.contains("ldlj") ? row.metrics.at("ldlj") : NAN},
       {"final_sparsity", final_record.layer_sparsity},
       {"final_zero_fraction", final_record.zero_fraction}};
-  eval::detail::write_atomically(dir / "results.json", results.dump(2) + "\n", "sparse_walker");
+  core::write_file_atomically(dir / "results.json", results.dump(2) + "\n", "sparse_walker");
   std::cerr << "sparse_walker: " << arch << " seed " << config.seed << ": return "
             << row.mean_return << " +- " << row.std_return << ", falls "
             << results["falls"].get<long>() << "/" << row.episodes << "\n";
@@ -352,7 +353,7 @@ void write_curve(const Curve& curve, const std::vector<std::string>& names, cons
     for (const auto& column : curve.columns) out << ',' << eval::detail::csv_number(column[r]);
     out << '\n';
   }
-  eval::detail::write_atomically(path, out.str(), "sparse_walker");
+  core::write_file_atomically(path, out.str(), "sparse_walker");
 }
 
 std::string fixed(double value, int digits) {
@@ -451,7 +452,7 @@ void summarise(const fs::path& out) {
                           "' every ::1 using 1:" + std::to_string(l + 2) +
                           " with lines lw 2 title '" + arch + "'";
   }
-  eval::detail::write_atomically(out / "summary.csv", csv.str(), "sparse_walker");
+  core::write_file_atomically(out / "summary.csv", csv.str(), "sparse_walker");
   if (mean_return_of.contains("dense")) {
     const double dense = mean_return_of.at("dense");
     md << "\nReturn relative to dense (mean over seeds; returns can be negative, so this is "
@@ -473,7 +474,7 @@ void summarise(const fs::path& out) {
            << (weight_fraction_of.at(tree) <= 0.2 ? "<=" : ">") << " 20 %).\n";
       }
   }
-  eval::detail::write_atomically(out / "summary.md", md.str(), "sparse_walker");
+  core::write_file_atomically(out / "summary.md", md.str(), "sparse_walker");
   std::cout << md.str();
 
   if (curve_plot.empty()) return;

@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "nasrl/core/atomic_file.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/param.hpp"
 #include "nasrl/core/rng.hpp"
@@ -106,23 +107,12 @@ class CheckpointWriter {
     return image;
   }
 
-  // Writes atomically: temp file in the same directory, flushed, then renamed over `path`.
+  // Atomically (core/atomic_file.hpp): an older checkpoint at `path` survives a failed write.
   void write(const std::filesystem::path& path) const {
     const std::vector<unsigned char> bytes = image();
-    std::filesystem::path temp = path;
-    temp += ".tmp";
-    {
-      std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-      require(static_cast<bool>(out), "checkpoint: cannot open '", temp.string(), "' for writing");
-      out.write(reinterpret_cast<const char*>(bytes.data()),
-                static_cast<std::streamsize>(bytes.size()));
-      out.flush();
-      require(static_cast<bool>(out), "checkpoint: writing '", temp.string(), "' failed");
-    }
-    std::error_code error;
-    std::filesystem::rename(temp, path, error);
-    require(!error, "checkpoint: renaming '", temp.string(), "' to '", path.string(),
-            "' failed: ", error.message());
+    write_file_atomically(
+        path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+        "checkpoint");
   }
 
  private:

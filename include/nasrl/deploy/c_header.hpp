@@ -14,12 +14,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "nasrl/core/atomic_file.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/types.hpp"
 #include "nasrl/deploy/c_source.hpp"
@@ -199,20 +199,7 @@ ExportReport export_c_header(const nn::DynamicMlp<Scalar, nn::Relu>& policy,
   }
   out << "}\n\n#endif /* " << macro << "_H */\n";
 
-  std::filesystem::path temp = path;
-  temp += ".tmp";
-  {
-    std::ofstream file(temp, std::ios::trunc);
-    core::require(static_cast<bool>(file), "export_c_header: cannot open '", temp.string(),
-                  "' for writing");
-    file << out.str();
-    file.flush();
-    core::require(static_cast<bool>(file), "export_c_header: writing '", temp.string(), "' failed");
-  }
-  std::error_code error;
-  std::filesystem::rename(temp, path, error);
-  core::require(!error, "export_c_header: renaming '", temp.string(), "' to '", path.string(),
-                "' failed: ", error.message());
+  core::write_file_atomically(path, out.str(), "export_c_header");
   return report;
 }
 

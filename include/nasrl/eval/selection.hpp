@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "nasrl/core/atomic_file.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/eval/table.hpp"
 
@@ -210,7 +211,7 @@ inline void write_csv(const std::vector<SurvivalPoint>& curve, const std::filesy
   std::string text = "reward,architectures\n";
   for (const auto& point : curve)
     text += detail::csv_number(point.reward) + "," + std::to_string(point.architectures) + "\n";
-  detail::write_atomically(path, text, "write_csv");
+  core::write_file_atomically(path, text, "write_csv");
 }
 
 }  // namespace nasrl::eval

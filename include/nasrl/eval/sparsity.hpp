@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "nasrl/core/atomic_file.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/types.hpp"
 #include "nasrl/eval/table.hpp"
@@ -108,7 +109,7 @@ class SparsityRecorder {
 
   // Replaces `path` whole (temporary file + rename).
   void write_csv(const std::filesystem::path& path) const {
-    detail::write_atomically(path, csv(), "SparsityRecorder::write_csv");
+    core::write_file_atomically(path, csv(), "SparsityRecorder::write_csv");
   }
 
  private:

@@ -5,12 +5,12 @@
 #include <cstddef>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "nasrl/core/atomic_file.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/types.hpp"
 
@@ -34,25 +34,6 @@ inline std::string csv_number(double value) {
   char text[40];
   std::snprintf(text, sizeof(text), "%.10g", value);
   return text;
-}
-
-// Writes `text` to `path` through a temporary file, so an existing file is replaced whole or not
-// at all.
-inline void write_atomically(const std::filesystem::path& path, const std::string& text,
-                             const char* who) {
-  std::filesystem::path temp = path;
-  temp += ".tmp";
-  {
-    std::ofstream file(temp, std::ios::trunc);
-    core::require(static_cast<bool>(file), who, ": cannot open '", temp.string(), "' for writing");
-    file << text;
-    file.flush();
-    core::require(static_cast<bool>(file), who, ": writing '", temp.string(), "' failed");
-  }
-  std::error_code error;
-  std::filesystem::rename(temp, path, error);
-  core::require(!error, who, ": renaming '", temp.string(), "' to '", path.string(),
-                "' failed: ", error.message());
 }
 
 }  // namespace detail
@@ -83,7 +64,7 @@ inline void write_csv(const ResultTable& table, const std::filesystem::path& pat
     }
     text += "\n";
   }
-  detail::write_atomically(path, text, "write_csv");
+  core::write_file_atomically(path, text, "write_csv");
 }
 
 }  // namespace nasrl::eval

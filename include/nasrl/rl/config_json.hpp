@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "nasrl/core/atomic_file.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/rl/config.hpp"
 
@@ -110,9 +111,7 @@ inline PpoConfig load_config(const std::filesystem::path& path, const PpoConfig&
 }
 
 inline void save_config(const PpoConfig& config, const std::filesystem::path& path) {
-  std::ofstream out(path);
-  core::require(static_cast<bool>(out), "save_config: cannot write '", path.string(), "'");
-  out << to_json(config).dump(2) << "\n";
+  core::write_file_atomically(path, to_json(config).dump(2) + "\n", "save_config");
 }
 
 }  // namespace nasrl::rl
