@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "darts_summary.hpp"
+#include "nasrl/core/csv_rows.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/nn/darts/policy.hpp"
 #include "nasrl/nn/darts/random_search.hpp"
@@ -98,7 +99,7 @@ inline fs::path time_log_of(const fs::path& csv) {
 
 // The time log's last row up to `iteration` (earlier sittings' seconds), cutting later rows.
 inline PhaseClock resume_clock(const fs::path& time_log, long iteration) {
-  keep_rows_up_to(time_log, iteration);
+  nasrl::core::keep_csv_rows_up_to(time_log, iteration);
   std::ifstream rows(time_log);
   std::string line, last;
   for (bool header = true; std::getline(rows, line); header = false)
@@ -126,8 +127,7 @@ Outcome train(const Task& task, Policy& policy, const std::string& name,
   PhaseClock clock;
   const bool resumed = !config.checkpoint.empty() && fs::exists(config.checkpoint);
   if (resumed) {
-    trainer.load_checkpoint(config.checkpoint);
-    keep_rows_up_to(phase.csv, trainer.iteration());
+    trainer.load_checkpoint(config.checkpoint);  // also cuts phase.csv back to the checkpoint
     clock = resume_clock(time_log, trainer.iteration());
     on_resume(trainer);
     std::cerr << task.program << ": " << name << " resumed from " << config.checkpoint << " at "

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "nasrl/core/communicator.hpp"
+#include "nasrl/core/csv_rows.hpp"
 #include "nasrl/eval/distributed.hpp"
 #include "nasrl/eval/selection.hpp"
 #include "nasrl/eval/table.hpp"
@@ -57,7 +58,8 @@ inline void write_probe_row(std::ostream& curve, long env_steps,
 }
 
 // trainer.train(steps) while curve_path collects the probe set's picks (one episode each, every
-// `every` iterations, and once before training); a resumed run appends to the curve it had.
+// `every` iterations, and once before training); a resumed run appends to the curve it had, cut
+// back to the checkpoint (the rows of the iterations it runs again go).
 // Ctrl-C / SIGTERM end it with a checkpoint (StopOnSignal: StoppedBySignal is thrown).
 template <class Trainer, class Envs>
 void train_with_probe_curve(Trainer& trainer, long steps, const std::vector<std::size_t>& probe,
@@ -67,6 +69,7 @@ void train_with_probe_curve(Trainer& trainer, long steps, const std::vector<std:
   const bool append = resumed && std::filesystem::exists(curve_path);
   std::ofstream curve;
   if (comm.is_root() && !probe.empty()) {
+    if (append) nasrl::core::keep_csv_rows_up_to(curve_path, trainer.env_steps());
     curve.open(curve_path, append ? std::ios::app : std::ios::trunc);
     if (!append) curve << probe_curve_header;
   }

@@ -34,6 +34,7 @@
 #include "../common/seed_stats.hpp"
 #include "../common/stop_on_signal.hpp"
 #include "nasrl/core/atomic_file.hpp"
+#include "nasrl/core/csv_rows.hpp"
 #include "nasrl/env/bullet/walker.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/smoothness.hpp"
@@ -159,11 +160,9 @@ void train_and_evaluate(const std::string& arch, Policy policy, rl::PpoConfig co
   const auto weights = [&] { return applied_hidden_weights(trainer.actor().policy(0)); };
   SparsityLog sparsity{{}, eval::SparsityRecorder(layer_names(weights().size()))};
   if (fs::exists(config.checkpoint)) {
-    trainer.load_checkpoint(config.checkpoint);
-    nasrl_examples::keep_rows_up_to(config.csv_log, trainer.iteration());
+    trainer.load_checkpoint(config.checkpoint);  // also cuts train.csv back to the checkpoint
     // The checkpoint's own row comes from the recorder below, from the restored weights.
-    sparsity.earlier_rows =
-        nasrl_examples::csv_rows_up_to(dir / "sparsity.csv", trainer.env_steps() - 1);
+    sparsity.earlier_rows = core::csv_rows_up_to(dir / "sparsity.csv", trainer.env_steps() - 1);
     std::cerr << "sparse_walker: " << dir.string() << " resumed at " << trainer.env_steps()
               << " env steps\n";
   }

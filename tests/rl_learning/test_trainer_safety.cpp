@@ -4,6 +4,7 @@
 #include <limits>
 #include <nasrl/env/pendulum.hpp>
 #include <nasrl/rl/ppo.hpp>
+#include <string>
 #include <vector>
 
 #include "../support/corrupt_records.hpp"
@@ -148,6 +149,44 @@ TEST_CASE("trainer writes a CSV log with one row per iteration", "[trainer]") {
   int lines = 0;
   while (std::getline(in, line)) ++lines;
   REQUIRE(lines == 4);
+  std::filesystem::remove_all(dir);
+}
+
+namespace {
+// The first column of every row after the header.
+std::vector<std::string> logged_iterations(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<std::string> firsts;
+  std::string line;
+  for (bool header = true; std::getline(in, line); header = false)
+    if (!header) firsts.push_back(line.substr(0, line.find(',')));
+  return firsts;
+}
+}  // namespace
+
+TEST_CASE("a trainer resumed from a checkpoint logs each iteration once", "[trainer][resume]") {
+  const auto dir = temp_dir("csv_resume");
+  rl::PpoConfig config = small_config();
+  config.csv_log = (dir / "log.csv").string();
+  config.checkpoint = (dir / "run.ckpt").string();
+  config.checkpoint_every = 2;
+  const auto kept = dir / "iteration2.ckpt";
+  {
+    env::VecEnv<env::Pendulum> envs(config.num_envs, 3, 1);
+    rl::Ppo<env::Pendulum> first(config, envs, core::Rng{1});
+    // Iteration 3 runs after the checkpoint of iteration 2: a kill now would resume from there.
+    first.train(3 * 128, [&](const rl::IterationStats& stats) {
+      if (stats.iteration == 3) std::filesystem::copy_file(config.checkpoint, kept);
+    });
+  }
+  std::ofstream(config.csv_log, std::ios::app) << "4,0.5";  // a row torn by the kill
+  REQUIRE(logged_iterations(config.csv_log) == std::vector<std::string>{"1", "2", "3", "4"});
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 3, 1);
+  rl::Ppo<env::Pendulum> resumed(config, envs, core::Rng{1});
+  resumed.load_checkpoint(kept);
+  CHECK(logged_iterations(config.csv_log) == std::vector<std::string>{"1", "2"});
+  resumed.train(4 * 128);
+  CHECK(logged_iterations(config.csv_log) == std::vector<std::string>{"1", "2", "3", "4"});
   std::filesystem::remove_all(dir);
 }
 

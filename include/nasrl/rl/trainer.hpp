@@ -24,6 +24,7 @@
 
 #include "nasrl/core/checkpoint.hpp"
 #include "nasrl/core/communicator.hpp"
+#include "nasrl/core/csv_rows.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/env/env.hpp"
@@ -126,7 +127,8 @@ class Trainer {
 
   // Loads a checkpoint written by save_checkpoint of a trainer with the same configuration.
   // The file is fully validated (magic, version, checksum, every shape) before use, and a
-  // refused one leaves the trainer exactly as it was.
+  // refused one leaves the trainer exactly as it was. The CSV log (config.csv_log) loses the rows
+  // of iterations after the checkpoint's, which this trainer runs and logs again.
   void load_checkpoint(const std::filesystem::path& path) {
     load_checkpoint(core::CheckpointReader(path));
   }
@@ -142,6 +144,8 @@ class Trainer {
         [&] { read_trainer_state(s, reader); },
         [&](const core::CheckpointReader& before) { read_trainer_state(s, before); });
     restore_last_stats();
+    if (!s.config.csv_log.empty() && (s.comm == nullptr || s.comm->is_root()))
+      core::keep_csv_rows_up_to(s.config.csv_log, s.iteration);
     if (s.comm != nullptr && s.comm->rank() > 0) {
       // The file holds rank 0's environments and streams: other ranks restart their episodes.
       s.rng = s.rng.split(s.rank_stream());
