@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -55,8 +56,8 @@ void run_darts(const Task& task, const Options& options, const nasrl::rl::PpoCon
   write_json(dir / "darts.json", {{"search", to_json("darts supernet", search, "supernet")}});
   nasrl::core::Rng discretize_rng = rng.split(2);
   CellPolicy cell = darts::discretize(supernet, options.keep, discretize_rng);
-  std::ofstream(dir / "cell.txt") << cell.torso().to_string();
-  std::ofstream(dir / "cell.dot") << cell.torso().to_dot("darts_cell");
+  write_text(dir / "cell.txt", cell.torso().to_string());
+  write_text(dir / "cell.dot", cell.torso().to_dot("darts_cell"));
   std::cerr << "[seed " << seed << "] darts: discrete cell\n" << cell.torso().to_string();
   const Outcome retrain = train(task, cell, "darts cell", config, options.retrain_steps,
                                 {dir / "darts_retrain_train.csv", true, stop},
@@ -67,14 +68,16 @@ void run_darts(const Task& task, const Options& options, const nasrl::rl::PpoCon
                                   {"retrain", to_json("darts cell", retrain, arch)}});
 }
 
-// The random search of an earlier sitting: its finished candidates, the best of them (the first
-// of equal training returns), and the search's env steps, wall-clock and CPU seconds so far.
+// The random search of an earlier sitting: its finished candidates (and their CSV rows), the best
+// of them (the first of equal training returns), and the search's env steps, wall-clock and CPU
+// seconds so far.
 struct RandomSearchSoFar {
   int count = 0;
   int best_index = -1;
   double best_return = -INFINITY;
   long env_steps = 0;
   double seconds = 0, cpu_seconds = 0;
+  std::string rows;
 };
 
 inline const std::string candidates_header =
@@ -94,17 +97,26 @@ inline RandomSearchSoFar read_candidates(const fs::path& csv) {
     std::stringstream row(line);
     for (std::string field; fields.size() < 8 && std::getline(row, field, ',');)
       fields.push_back(field);
-    nasrl::core::require(fields.size() == 8 && std::stoi(fields[0]) == so_far.count, "'",
-                         csv.string(), "' row ", so_far.count + 1, " is '", line,
-                         "', expected candidate ", so_far.count);
-    const double train_return = std::stod(fields[2]);
+    const auto field = [&]<class T>(std::size_t i, T value) {
+      const std::string& text = fields[i];
+      const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+      nasrl::core::require(error == std::errc() && end == text.data() + text.size(), "'",
+                           csv.string(), "' row ", so_far.count + 1, " field ", i + 1, " is '",
+                           text, "', expected a number");
+      return value;
+    };
+    nasrl::core::require(fields.size() == 8 && field(0, 0) == so_far.count, "'", csv.string(),
+                         "' row ", so_far.count + 1, " is '", line, "', expected candidate ",
+                         so_far.count);
+    const double train_return = field(2, 0.0);
     if (so_far.best_index < 0 || train_return > so_far.best_return) {
       so_far.best_index = so_far.count;
       so_far.best_return = train_return;
     }
-    so_far.env_steps += std::stol(fields[3]);
-    so_far.seconds = std::stod(fields[6]);
-    so_far.cpu_seconds = std::stod(fields[7]);
+    so_far.env_steps += field(3, 0L);
+    so_far.seconds = field(6, 0.0);
+    so_far.cpu_seconds = field(7, 0.0);
+    so_far.rows += line + "\n";
     ++so_far.count;
   }
   return so_far;
@@ -129,15 +141,13 @@ void run_random(const Task& task, const Options& options, const nasrl::rl::PpoCo
   }
   const nasrl::core::Rng rng = nasrl::core::Rng(seed).split(3);
   const fs::path candidates_csv = dir / "random_candidates.csv";
-  const RandomSearchSoFar so_far = read_candidates(candidates_csv);
+  RandomSearchSoFar so_far = read_candidates(candidates_csv);
   int count = so_far.count;
   int best_index = so_far.best_index;
   double best_return = so_far.best_return;
   long env_steps = so_far.env_steps;
   if (count > 0)
     std::cerr << "[seed " << seed << "] random: continuing after " << count << " candidates\n";
-  std::ofstream candidates(candidates_csv, count > 0 ? std::ios::app : std::ios::trunc);
-  if (count == 0) candidates << candidates_header << "\n";
   const PhaseClock clock(so_far.seconds, so_far.cpu_seconds);
   for (;;) {
     if (by_steps ? count >= planned
@@ -150,10 +160,13 @@ void run_random(const Task& task, const Options& options, const nasrl::rl::PpoCo
                                   {dir / "random_candidate_train.csv", false, stop}, 1,
                                   seed + 300 + count, no_callback, no_resume);
     env_steps += outcome.env_steps;
-    candidates << count << ',' << outcome.params << ',' << outcome.train_return << ','
-               << outcome.env_steps << ',' << outcome.seconds << ',' << outcome.cpu_seconds << ','
-               << clock.wall() << ',' << clock.cpu() << ",\""
-               << edges_text(edges, options.num_inputs) << "\"" << std::endl;
+    std::ostringstream row;
+    row << count << ',' << outcome.params << ',' << outcome.train_return << ',' << outcome.env_steps
+        << ',' << outcome.seconds << ',' << outcome.cpu_seconds << ',' << clock.wall() << ','
+        << clock.cpu() << ",\"" << edges_text(edges, options.num_inputs) << "\"\n";
+    so_far.rows += row.str();
+    // Replaced whole: what counts as finished is never a torn row.
+    write_text(candidates_csv, candidates_header + "\n" + so_far.rows);
     std::cerr << "[seed " << seed << "] random: candidate " << count << " training return "
               << outcome.train_return << "\n";
     if (best_index < 0 || outcome.train_return > best_return) {
@@ -168,7 +181,7 @@ void run_random(const Task& task, const Options& options, const nasrl::rl::PpoCo
   const darts::NetworkEdges best = random_edges<Env>(options, best_draw);
   nasrl::core::Rng retrain_rng = rng.split(1'000'000);
   CellPolicy cell = cell_policy<Env>(options, best, retrain_rng);
-  std::ofstream(dir / "random_cell.txt") << cell.torso().to_string();
+  write_text(dir / "random_cell.txt", cell.torso().to_string());
   std::cerr << "[seed " << seed << "] random: retraining the best of " << count << " candidates, "
             << options.retrain_steps << " steps\n";
   const Outcome retrain = train(task, cell, "random cell", config, options.retrain_steps,

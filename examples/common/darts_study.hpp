@@ -113,7 +113,8 @@ int run_study(int argc, char** argv, Task task, const std::string& description) 
         const fs::path dir = out / ("seed_" + std::to_string(seed));
         fs::create_directories(dir);
         config.seed = seed;
-        nasrl::rl::save_config(config, dir / "config.json");
+        // Not rl::save_config: processes running other methods of this seed write it too.
+        write_json(dir / "config.json", nasrl::rl::to_json(config));
         write_json(dir / "study.json", {{"task", task.env_json()},
                                         {"width", options.width},
                                         {"cells", options.num_cells},

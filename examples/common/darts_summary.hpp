@@ -18,9 +18,6 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
-#include "nasrl/core/atomic_file.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/nn/darts/op.hpp"
 #include "nasrl/nn/darts/random_search.hpp"
@@ -56,17 +53,10 @@ inline nlohmann::json to_json(const std::string& method, const Outcome& o,
           {"arch", arch}};
 }
 
-// Through a temporary file of this process: a reader never sees half a file, and processes that
-// run other methods of the same seed do not share the temporary.
+// Through write_text: a reader never sees half a file, and processes that run other methods of
+// the same seed do not share the temporary.
 inline void write_json(const fs::path& path, const nlohmann::json& json) {
-  nasrl::core::write_file_atomically(path, json.dump(2) + "\n", "darts_study",
-                                     ".tmp" + std::to_string(::getpid()));
-}
-
-inline nlohmann::json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  nasrl::core::require(static_cast<bool>(in), "cannot read '", path.string(), "'");
-  return nlohmann::json::parse(in);
+  write_text(path, json.dump(2) + "\n");
 }
 
 // One line per network, e.g. "c0: node0 <- in0 (relu); node1 <- in0 (skip), node0 (tanh)".
@@ -251,8 +241,8 @@ inline void plot_alpha(const fs::path& alpha, std::uint64_t seed, const fs::path
   std::vector<std::string> columns;
   std::stringstream stream(header);
   for (std::string item; std::getline(stream, item, ',');) columns.push_back(item);
+  if (columns.size() < 2 + OpSet::size) return;  // no weights logged yet
   const std::size_t edges = (columns.size() - 2) / OpSet::size;
-  if (edges == 0) return;
   const std::size_t panel_cols = std::min<std::size_t>(edges, 5);
   const std::size_t panel_rows = (edges + panel_cols - 1) / panel_cols;
   std::ostringstream a;

@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -105,8 +106,19 @@ inline PhaseClock resume_clock(const fs::path& time_log, long iteration) {
   for (bool header = true; std::getline(rows, line); header = false)
     if (!header && !line.empty()) last = line;
   if (last.empty()) return {};
-  const std::size_t a = last.find(','), b = last.find(',', a + 1);
-  return {std::stod(last.substr(a + 1, b - a - 1)), std::stod(last.substr(b + 1))};
+  std::vector<std::string> cells;
+  std::stringstream row(last);
+  for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+  double seconds[2] = {0, 0};
+  bool valid = cells.size() == 3;
+  for (std::size_t i = 0; valid && i < 2; ++i) {
+    const std::string& cell = cells[i + 1];
+    const auto [end, error] = std::from_chars(cell.data(), cell.data() + cell.size(), seconds[i]);
+    valid = error == std::errc() && end == cell.data() + cell.size();
+  }
+  nasrl::core::require(valid, "'", time_log.string(), "' ends with the row '", last,
+                       "', expected iteration,seconds,cpu_seconds");
+  return {seconds[0], seconds[1]};
 }
 
 // PPO with `policy` from scratch (environments seeded from config.seed), resumed from the

@@ -188,7 +188,7 @@ int main(int argc, char** argv) {
         error_integral ? train_and_judge<env::bullet::QuadrotorWithErrorIntegral>(run, comm, out)
                        : train_and_judge<env::bullet::Quadrotor>(run, comm, out);
     if (!root) return 0;
-    std::ofstream(out / "results.json") << results.dump(2) << "\n";
+    nasrl_examples::write_text(out / "results.json", results.dump(2) + "\n");
     std::cout << results.dump(2) << "\n";
     const std::string script = (out / "curve.gp").string();
     std::ofstream(script) << "set terminal pngcairo size 700,450\nset output '"

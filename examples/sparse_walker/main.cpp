@@ -33,7 +33,6 @@
 #include "../common/ppo_cli.hpp"
 #include "../common/seed_stats.hpp"
 #include "../common/stop_on_signal.hpp"
-#include "nasrl/core/atomic_file.hpp"
 #include "nasrl/core/csv_rows.hpp"
 #include "nasrl/env/bullet/walker.hpp"
 #include "nasrl/eval/evaluate.hpp"
@@ -214,7 +213,7 @@ void train_and_evaluate(const std::string& arch, Policy policy, rl::PpoConfig co
       {"ldlj", row.metrics.contains("ldlj") ? row.metrics.at("ldlj") : NAN},
       {"final_sparsity", final_record.layer_sparsity},
       {"final_zero_fraction", final_record.zero_fraction}};
-  core::write_file_atomically(dir / "results.json", results.dump(2) + "\n", "sparse_walker");
+  nasrl_examples::write_text(dir / "results.json", results.dump(2) + "\n");
   std::cerr << "sparse_walker: " << arch << " seed " << config.seed << ": return "
             << row.mean_return << " +- " << row.std_return << ", falls "
             << results["falls"].get<long>() << "/" << row.episodes << "\n";
@@ -352,7 +351,7 @@ void write_curve(const Curve& curve, const std::vector<std::string>& names, cons
     for (const auto& column : curve.columns) out << ',' << eval::detail::csv_number(column[r]);
     out << '\n';
   }
-  core::write_file_atomically(path, out.str(), "sparse_walker");
+  nasrl_examples::write_text(path, out.str());
 }
 
 std::string fixed(double value, int digits) {
@@ -387,8 +386,7 @@ void summarise(const fs::path& out) {
     for (const auto& entry : fs::directory_iterator(arch_dir)) {
       const fs::path results = entry.path() / "results.json";
       if (!fs::exists(results)) continue;
-      std::ifstream in(results);
-      runs.push_back(nlohmann::json::parse(in));
+      runs.push_back(nasrl_examples::read_json(results));
       returns.push_back(
           read_columns(entry.path() / "train.csv", "env_steps", {"mean_episode_return"}));
       const std::size_t layers = runs.back()["final_sparsity"].size();
@@ -451,7 +449,7 @@ void summarise(const fs::path& out) {
                           "' every ::1 using 1:" + std::to_string(l + 2) +
                           " with lines lw 2 title '" + arch + "'";
   }
-  core::write_file_atomically(out / "summary.csv", csv.str(), "sparse_walker");
+  nasrl_examples::write_text(out / "summary.csv", csv.str());
   if (mean_return_of.contains("dense")) {
     const double dense = mean_return_of.at("dense");
     md << "\nReturn relative to dense (mean over seeds; returns can be negative, so this is "
@@ -473,7 +471,7 @@ void summarise(const fs::path& out) {
            << (weight_fraction_of.at(tree) <= 0.2 ? "<=" : ">") << " 20 %).\n";
       }
   }
-  core::write_file_atomically(out / "summary.md", md.str(), "sparse_walker");
+  nasrl_examples::write_text(out / "summary.md", md.str());
   std::cout << md.str();
 
   if (curve_plot.empty()) return;

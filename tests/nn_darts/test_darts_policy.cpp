@@ -121,6 +121,43 @@ TEST_CASE("random discrete policies are reproducible from the seed and trainable
   check_model(first, 3, 2, 3, 10);
 }
 
+TEST_CASE("a resumed ArchWeightLog keeps the rows up to its checkpoint and appends after them",
+          "[nn_darts]") {
+  const auto path =
+      std::filesystem::temp_directory_path() / "nasrl_test_arch_weight_log_resume.csv";
+  Rng rng{11};
+  auto policy = make_supernet_policy<double, 2>(
+      {.input_size = 3, .num_cells = 1, .cell = {.width = 2}}, 1, rng);
+  const auto lines = [&] {
+    std::ifstream in(path);
+    std::vector<std::string> firsts;
+    for (std::string line; std::getline(in, line);)
+      firsts.push_back(line.substr(0, line.find(',')));
+    return firsts;
+  };
+  {
+    ArchWeightLog log(path);
+    for (long iteration = 0; iteration <= 3; ++iteration) log.write(iteration, 0, policy);
+  }
+  std::ofstream(path, std::ios::app) << "4,0.1";  // a row torn by a kill
+  {
+    ArchWeightLog resumed(path, 2);  // the checkpoint holds iteration 2
+    CHECK(lines() == std::vector<std::string>{"iteration", "0", "1", "2"});
+    resumed.write(3, 0, policy);
+    // The header of the earlier sitting counts: a row of other weights is refused.
+    REQUIRE_THROWS_WITH(resumed.write(4, 0, std::vector<ArchWeight>(2)),
+                        Catch::Contains("2 weights, expected the 21 columns"));
+  }
+  CHECK(lines() == std::vector<std::string>{"iteration", "0", "1", "2", "3"});
+  std::ofstream(path, std::ios::trunc) << "iteration,env_steps,c0";  // a header torn by a kill
+  {
+    ArchWeightLog restarted(path, 2);
+    restarted.write(3, 0, policy);
+  }
+  CHECK(lines() == std::vector<std::string>{"iteration", "3"});
+  std::filesystem::remove(path);
+}
+
 TEST_CASE("ArchWeightLog writes one row of softmax weights per call", "[nn_darts]") {
   const auto path = std::filesystem::temp_directory_path() / "nasrl_test_arch_weight_log.csv";
   Rng rng{11};

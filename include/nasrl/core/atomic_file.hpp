@@ -1,7 +1,8 @@
 #pragma once
 // Replacing a file whole: the bytes go to a temporary file beside it, which is then renamed over
-// it, so a crash or a SIGKILL at any moment leaves either the old file or the new one, never an
-// empty or half-written one (opening the target itself would truncate it first).
+// it, so a process that crashes or is killed (SIGKILL) at any moment leaves either the old file or
+// the new one, never an empty or half-written one (opening the target itself would truncate it
+// first). There is no fsync: a power loss or kernel crash right after a write may still lose it.
 
 #include <filesystem>
 #include <fstream>

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "nasrl/core/csv_rows.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/nn/darts/supernet.hpp"
 
@@ -22,27 +23,20 @@ class ArchWeightLog {
   }
 
   // Continues the log of a run resumed from its checkpoint at `last_iteration`: keeps the header
-  // and the rows up to that iteration, then appends (a missing file starts a new log).
+  // and the rows up to that iteration (the file replaced whole, a row torn by a kill dropped),
+  // then appends. A missing file, or one without a complete log header, starts a new log.
   ArchWeightLog(const std::filesystem::path& path, long last_iteration) : path_(path.string()) {
-    std::string kept;
     {
       std::ifstream in(path);
-      std::string line;
-      for (bool header = true; std::getline(in, line); header = false) {
-        if (header) {
-          const auto commas = std::count(line.begin(), line.end(), ',');
-          if (commas < 2) break;  // not a log's header: start a new log
-          columns_ = static_cast<std::size_t>(commas - 1);
-          kept = line + '\n';
-        } else if (!line.empty() && std::stol(line.substr(0, line.find(','))) <= last_iteration) {
-          kept += line + '\n';
-        }
+      std::string header;
+      if (std::getline(in, header) && !in.eof()) {
+        const auto commas = std::count(header.begin(), header.end(), ',');
+        if (commas >= 2) columns_ = static_cast<std::size_t>(commas - 1);
       }
     }
-    out_.open(path, std::ios::trunc);
+    if (columns_ > 0) core::keep_csv_rows_up_to(path, last_iteration);
+    out_.open(path, columns_ > 0 ? std::ios::app : std::ios::trunc);
     core::require(static_cast<bool>(out_), "ArchWeightLog: cannot open '", path_, "' for writing");
-    out_ << kept;
-    out_.flush();
   }
 
   // Columns: iteration, env_steps, then ArchWeight::column_name() of every weight, e.g.
