@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nasrl/env/pendulum.hpp>
 #include <nasrl/rl/ppo.hpp>
@@ -187,6 +188,32 @@ TEST_CASE("a trainer resumed from a checkpoint logs each iteration once", "[trai
   CHECK(logged_iterations(config.csv_log) == std::vector<std::string>{"1", "2"});
   resumed.train(4 * 128);
   CHECK(logged_iterations(config.csv_log) == std::vector<std::string>{"1", "2", "3", "4"});
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a damaged CSV log refuses the load and changes neither trainer nor log",
+          "[trainer][resume]") {
+  const auto dir = temp_dir("csv_damaged");
+  rl::PpoConfig config = small_config();
+  config.checkpoint = (dir / "run.ckpt").string();
+  env::VecEnv<env::Pendulum> source_envs(config.num_envs, 3, 1), target_envs(config.num_envs, 4, 1);
+  rl::Ppo<env::Pendulum> source(config, source_envs, core::Rng{1});
+  source.train(2 * 128);
+  config.csv_log = (dir / "log.csv").string();
+  const std::string damaged = "iteration,env_steps\n1,128\n#2,256\n";
+  std::ofstream(config.csv_log) << damaged;
+  rl::Ppo<env::Pendulum> target(config, target_envs, core::Rng{2});
+  const auto image = [&] {
+    core::CheckpointWriter writer;
+    target.save_checkpoint(writer);
+    return writer.image();
+  };
+  const std::vector<unsigned char> before = image();
+  REQUIRE_THROWS_WITH(target.load_checkpoint(config.checkpoint),
+                      Catch::Contains("line 3 starts with '#2'"));
+  CHECK(image() == before);
+  std::ifstream in(config.csv_log);
+  CHECK(std::string(std::istreambuf_iterator<char>(in), {}) == damaged);
   std::filesystem::remove_all(dir);
 }
 

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <system_error>
 
@@ -34,14 +35,19 @@ inline std::string csv_rows_up_to(const std::filesystem::path& path, long last) 
   return rows;
 }
 
-// Rewrites `path` (atomically) as its header and csv_rows_up_to(path, last); a missing or empty
-// file stays as it is.
-inline void keep_csv_rows_up_to(const std::filesystem::path& path, long last) {
+// The file's header and csv_rows_up_to(path, last); nothing for a missing or empty file.
+inline std::optional<std::string> csv_cut_back(const std::filesystem::path& path, long last) {
   std::ifstream in(path);
   std::string header;
-  if (!std::getline(in, header)) return;
+  if (!std::getline(in, header)) return std::nullopt;
   in.close();
-  write_file_atomically(path, header + "\n" + csv_rows_up_to(path, last), "keep_csv_rows_up_to");
+  return header + "\n" + csv_rows_up_to(path, last);
+}
+
+// Rewrites `path` (atomically) as csv_cut_back(path, last); a missing or empty file stays as it is.
+inline void keep_csv_rows_up_to(const std::filesystem::path& path, long last) {
+  if (const auto text = csv_cut_back(path, last))
+    write_file_atomically(path, *text, "keep_csv_rows_up_to");
 }
 
 }  // namespace nasrl::core

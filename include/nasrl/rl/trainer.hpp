@@ -20,6 +20,8 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <optional>
+#include <string>
 #include <utility>
 
 #include "nasrl/core/checkpoint.hpp"
@@ -134,6 +136,11 @@ class Trainer {
   }
   void load_checkpoint(const core::CheckpointReader& reader) {
     State& s = state_;
+    // Read (and checked) before the load, written after it: a refused checkpoint or log changes
+    // neither the trainer nor the file.
+    std::optional<std::string> kept_log;
+    if (!s.config.csv_log.empty() && (s.comm == nullptr || s.comm->is_root()))
+      kept_log = core::csv_cut_back(s.config.csv_log, reader.read_int("trainer/iteration"));
     const std::int64_t saved_obs = reader.read_int("trainer/obs_dim");
     const std::int64_t saved_act = reader.read_int("trainer/act_dim");
     core::require(saved_obs == obs_dim && saved_act == act_dim, "checkpoint '", reader.source(),
@@ -144,8 +151,8 @@ class Trainer {
         [&] { read_trainer_state(s, reader); },
         [&](const core::CheckpointReader& before) { read_trainer_state(s, before); });
     restore_last_stats();
-    if (!s.config.csv_log.empty() && (s.comm == nullptr || s.comm->is_root()))
-      core::keep_csv_rows_up_to(s.config.csv_log, s.iteration);
+    if (kept_log)
+      core::write_file_atomically(s.config.csv_log, *kept_log, "Trainer::load_checkpoint");
     if (s.comm != nullptr && s.comm->rank() > 0) {
       // The file holds rank 0's environments and streams: other ranks restart their episodes.
       s.rng = s.rng.split(s.rank_stream());
