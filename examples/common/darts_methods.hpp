@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -161,6 +162,8 @@ void run_random(const Task& task, const Options& options, const nasrl::rl::PpoCo
                                   seed + 300 + count, no_callback, no_resume);
     env_steps += outcome.env_steps;
     std::ostringstream row;
+    // Every digit: a resumed search compares these returns, as read back, with new ones.
+    row.precision(std::numeric_limits<double>::max_digits10);
     row << count << ',' << outcome.params << ',' << outcome.train_return << ',' << outcome.env_steps
         << ',' << outcome.seconds << ',' << outcome.cpu_seconds << ',' << clock.wall() << ','
         << clock.cpu() << ",\"" << edges_text(edges, options.num_inputs) << "\"\n";
