@@ -48,7 +48,7 @@ struct EnvTraits<Quadrotor> {
     else
       core::require(sensor_noise == "none", name, ": sensor_noise '", sensor_noise,
                     "', expected 'none' or 'quadswarm'");
-    env::bullet::validate(config, Quadrotor::control_dt);
+    env::bullet::validate(config, Quadrotor::control_dt, Quadrotor::highest_spawn);
     return config;
   }
 

@@ -55,6 +55,12 @@ TEST_CASE("quantize_layer of an all-zero layer is exact and refuses non-finite v
       deploy::quantize_layer(Matrix<float>::Zero(3, 2), Vector<float>::Zero(3));
   CHECK(zero.dequantized_weight().isZero());
   CHECK(zero.dequantized_bias().isZero());
+  // Weights too small for a normal float unit: zeros, as the float policy is to within 1e-38.
+  Matrix<float> tiny = Matrix<float>::Zero(3, 2);
+  tiny(0, 1) = 2e-41f;
+  const deploy::QuantizedLayer underflow = deploy::quantize_layer(tiny, Vector<float>::Zero(3));
+  CHECK(underflow.unit == 1.0f);
+  CHECK(underflow.dequantized_weight().isZero());
   Matrix<float> weight = Matrix<float>::Zero(3, 2);
   weight(1, 1) = std::numeric_limits<float>::quiet_NaN();
   CHECK_THROWS_AS(deploy::quantize_layer(weight, Vector<float>::Zero(3)), Error);

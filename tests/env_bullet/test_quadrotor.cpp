@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <nasrl/core/rng.hpp>
 #include <nasrl/env/bullet/quadrotor.hpp>
 #include <nasrl/env/bullet/quadrotor_controller.hpp>
@@ -405,6 +406,20 @@ TEST_CASE("the scenario mixture follows its weights", "[env][quadrotor]") {
   CHECK_THROWS_WITH(Quadrotor(none), Catch::Contains("scenario weights"));
   CHECK(env::bullet::parse_scenario("bezier") == Scenario::bezier);
   CHECK_THROWS_WITH(env::bullet::parse_scenario("circle"), Catch::Contains("'circle'"));
+}
+
+TEST_CASE("spawn settings that leave no spawn range are refused by name", "[env][quadrotor]") {
+  QuadrotorConfig high = quiet_static();
+  high.min_spawn_height = 20.0;  // above the room: the spawn clamp would have no range
+  CHECK_THROWS_WITH(Quadrotor(high), Catch::Contains("min_spawn_height = 20") &&
+                                         Catch::Contains("min_spawn_height <= 9.5"));
+  QuadrotorConfig endless = quiet_static();
+  endless.spawn_box = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(Quadrotor(endless), Catch::Contains("spawn_box = inf"));
+  QuadrotorConfig top = quiet_static();
+  top.min_spawn_height = Quadrotor::highest_spawn;
+  Quadrotor quad(top);
+  CHECK(quad.reset(3).allFinite());
 }
 
 TEST_CASE("episodes are truncated after episode_seconds", "[env][quadrotor]") {

@@ -217,6 +217,18 @@ TEST_CASE("a damaged CSV log refuses the load and changes neither trainer nor lo
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("training for the largest step count runs until the callback stops it", "[trainer]") {
+  rl::PpoConfig config = small_config();
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 3, 1);
+  rl::Ppo<env::Pendulum> ppo(config, envs, core::Rng{1});
+  int calls = 0;
+  ppo.train(std::numeric_limits<long>::max(), [&](const rl::IterationStats&) {
+    if (++calls == 2) ppo.request_stop();
+  });
+  CHECK(calls == 2);
+  CHECK(ppo.iteration() == 2);
+}
+
 TEST_CASE("an iteration's checkpoint is written after its callback", "[trainer][resume]") {
   // What the callback logs for an iteration (e.g. DARTS' α rows) must be on disk before a
   // checkpoint that a run killed a moment later resumes from.

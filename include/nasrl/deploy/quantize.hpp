@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "nasrl/core/error.hpp"
@@ -65,7 +66,10 @@ QuantizedLayer quantize_layer(const Eigen::MatrixBase<WeightDerived>& weight,
     row_max[r] = std::max(weight.row(r).template cast<double>().cwiseAbs().maxCoeff(),
                           std::abs(static_cast<double>(bias(r))));
   const double largest = layer.rows > 0 ? row_max.maxCoeff() : 0.0;
-  if (largest > 0.0) layer.unit = static_cast<float>(largest / 127.0 / 255.0);
+  // A unit below float's normal range (a layer of weights under ~1e-34) would divide by zero or
+  // lose its digits: such a layer is stored as zeros in steps of the default unit.
+  const float unit = static_cast<float>(largest / 127.0 / 255.0);
+  if (unit >= std::numeric_limits<float>::min()) layer.unit = unit;
   layer.row_scale.resize(static_cast<std::size_t>(layer.rows));
   layer.weight.resize(static_cast<std::size_t>(layer.rows * layer.cols));
   layer.bias.resize(static_cast<std::size_t>(layer.rows));

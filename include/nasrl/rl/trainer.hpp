@@ -67,7 +67,9 @@ class Trainer {
                   ", expected > 0");
     State& s = state_;
     const long per_iteration = s.config.samples_per_iteration() * s.ranks();
-    const long iterations = (total_env_steps + per_iteration - 1) / per_iteration;
+    // Rounded up without total + per - 1, which overflows for "train until the callback stops".
+    const long iterations =
+        total_env_steps / per_iteration + (total_env_steps % per_iteration != 0 ? 1 : 0);
     s.total_iterations = std::max(s.total_iterations, iterations);
     if (!s.started) {
       s.current_obs = s.envs.reset();

@@ -88,6 +88,7 @@ class Quadrotor {
   static constexpr double control_dt = physics_dt * substeps;
   static constexpr double room_half_width = QuadrotorRoom::half_width;
   static constexpr double room_height = QuadrotorRoom::height;
+  static constexpr double highest_spawn = room_height - 0.5;
   static constexpr double ou_theta = 0.15;  // QuadSwarm's OUNoise defaults
   static constexpr double ou_sigma_per_ratio = 0.2;
   static constexpr double contact_tolerance = 1e-3;  // m, a contact point this close counts
@@ -122,7 +123,7 @@ class Quadrotor {
       position[k] = goal[k] + rng_.uniform(-config_.spawn_box, config_.spawn_box);
     position.head<2>() =
         position.head<2>().cwiseMax(-room_half_width + 0.5).cwiseMin(room_half_width - 0.5);
-    position.z() = std::clamp(position.z(), config_.min_spawn_height, room_height - 0.5);
+    position.z() = std::clamp(position.z(), config_.min_spawn_height, highest_spawn);
     const double yaw = rng_.uniform(-std::numbers::pi, std::numbers::pi);
     Eigen::Matrix3d rotation;
     rotation << std::cos(yaw), -std::sin(yaw), 0, std::sin(yaw), std::cos(yaw), 0, 0, 0, 1;
@@ -276,7 +277,7 @@ class Quadrotor {
   static constexpr std::uint64_t airframe_stream = 0x41495246;
 
   static int checked_max_steps(const Config& config) {
-    validate(config, control_dt);
+    validate(config, control_dt, highest_spawn);
     return static_cast<int>(std::lround(config.episode_seconds / control_dt));
   }
   static double motor_alpha(const QuadrotorDynamics& d) {

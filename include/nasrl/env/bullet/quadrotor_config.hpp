@@ -85,7 +85,8 @@ struct QuadrotorInfo {
 
 inline constexpr double max_episode_seconds = 600.0;
 
-inline void validate(const QuadrotorConfig& c, double control_dt) {
+// `highest_spawn`: the top of the room less a margin, where spawns are clamped to.
+inline void validate(const QuadrotorConfig& c, double control_dt, double highest_spawn) {
   validate_airframe(c.dynamics, c.sensor_noise, "Quadrotor");
   bullet::validate(c.randomize);
   double total = 0.0;
@@ -99,9 +100,11 @@ inline void validate(const QuadrotorConfig& c, double control_dt) {
   core::require(c.episode_seconds >= control_dt && c.episode_seconds <= max_episode_seconds,
                 "Quadrotor: episode_seconds = ", c.episode_seconds, ", expected ", control_dt, "..",
                 max_episode_seconds);
-  core::require(c.spawn_box >= 0.0 && c.min_spawn_height > 0.0,
+  // Spawns are clamped to [min_spawn_height, highest_spawn]: the bound must leave that range.
+  core::require(std::isfinite(c.spawn_box) && c.spawn_box >= 0.0 && c.min_spawn_height > 0.0 &&
+                    c.min_spawn_height <= highest_spawn,
                 "Quadrotor: spawn_box = ", c.spawn_box, ", min_spawn_height = ", c.min_spawn_height,
-                ", expected >= 0 and > 0");
+                ", expected a finite spawn_box >= 0 and 0 < min_spawn_height <= ", highest_spawn);
 }
 
 inline Scenario sample_scenario(const QuadrotorConfig& config, core::Rng& rng) {
