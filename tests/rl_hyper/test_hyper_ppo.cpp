@@ -184,6 +184,58 @@ TEST_CASE("HyperPPO gives bitwise the same parameters with 1, 2 and 3 threads", 
   REQUIRE(one == run(3));
 }
 
+TEST_CASE("a resumed HyperPPO run draws what an uninterrupted one draws, with every sampler",
+          "[hyperppo][resume]") {
+  // 12 architectures, 4 per iteration: the sequential sampler's cycle ends inside the run.
+  const auto space = arch::SearchSpace::mlp({4, 8, 16}, 2);
+  for (const auto mode :
+       {arch::SamplingMode::uniform, arch::SamplingMode::biased, arch::SamplingMode::sequential}) {
+    INFO("sampler " << static_cast<int>(mode));
+    rl::PpoConfig config = small_config();
+    config.sampler = mode;
+    const auto params = [](auto& trainer) {
+      std::vector<Matrix<float>> values;
+      trainer.ghn().visit_params([&](const auto& p) { values.push_back(p.value); });
+      return values;
+    };
+    env::VecEnv<env::Pendulum> straight_envs(config.num_envs, 2, 1);
+    rl::HyperPpo<env::Pendulum, 2> straight(config, space, straight_envs, core::Rng{6});
+    straight.train(5 * 128);
+    env::VecEnv<env::Pendulum> first_envs(config.num_envs, 2, 1);
+    rl::HyperPpo<env::Pendulum, 2> first(config, space, first_envs, core::Rng{6});
+    core::CheckpointWriter writer;
+    first.train(5 * 128, [&](const rl::IterationStats& stats) {
+      if (stats.iteration < 2) return;
+      first.save_checkpoint(writer);
+      first.request_stop();
+    });
+    env::VecEnv<env::Pendulum> resumed_envs(config.num_envs, 2, 1);
+    rl::HyperPpo<env::Pendulum, 2> resumed(config, space, resumed_envs, core::Rng{6});
+    resumed.train(1 * 128);  // its sampler moved on: the checkpoint must set it back
+    resumed.load_checkpoint(core::CheckpointReader(writer.image(), "iteration 2"));
+    resumed.train(5 * 128);
+    const bool same = params(resumed) == params(straight);  // (not printed: millions of values)
+    CHECK(same);
+  }
+}
+
+TEST_CASE("a sequential sampler's checkpoint state is refused unless it is a permutation",
+          "[hyperppo][resume]") {
+  const auto space = arch::SearchSpace::mlp({4, 8}, 1);
+  arch::Sampler sampler(arch::SamplingMode::sequential, space);
+  core::Rng rng{3};
+  sampler.sample(rng, 1);
+  core::CheckpointWriter bad;
+  bad.add_matrix("s/order", Matrix<double>::Constant(2, 1, 1.0));  // index 1 twice
+  bad.add_int("s/position", 1);
+  CHECK_THROWS_WITH(sampler.load(core::CheckpointReader(bad.image(), "bad"), "s"),
+                    Catch::Contains("s/order[1] = 1, expected each index 0..1 once"));
+  core::Rng again{3};
+  arch::Sampler fresh(arch::SamplingMode::sequential, space);
+  fresh.sample(again, 1);
+  CHECK(sampler.sample(rng, 1) == fresh.sample(again, 1));  // the refused load changed nothing
+}
+
 // PpoUpdate re-estimates the policies only after an optimiser step: the ones begin_iteration
 // made must already be the GHN's estimates of the sampled architectures.
 TEST_CASE("GhnActor's iteration policies are the GHN's estimates, as a refresh would make them",

@@ -8,16 +8,22 @@
 //                     so the depth shares stay equal while no depth is exhausted;
 //   SequentialSampler walks a shuffled list of all indices and reshuffles at the end of each
 //                     cycle (so one call spanning a cycle boundary may repeat an index).
+// A sample depends only on the Rng and, for SequentialSampler, on the state that save() writes
+// to a checkpoint: a resumed run draws the architectures an uninterrupted one draws.
 
 #include <cstddef>
+#include <numeric>
+#include <string>
 #include <string_view>
 #include <utility>
 #include <variant>
 #include <vector>
 
 #include "nasrl/arch/search_space.hpp"
+#include "nasrl/core/checkpoint.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/rng.hpp"
+#include "nasrl/core/types.hpp"
 
 namespace nasrl::arch {
 
@@ -36,7 +42,9 @@ class UniformSampler {
 
   std::vector<std::size_t> sample(core::Rng& rng, std::size_t m) {
     detail::require_sample_size(m, permutation_.size(), "UniformSampler::sample");
-    // Partial Fisher-Yates: the first m entries become a uniform sample without replacement.
+    // From the identity each call (no state to checkpoint). Partial Fisher-Yates: the first m
+    // entries become a uniform sample without replacement.
+    std::iota(permutation_.begin(), permutation_.end(), std::size_t{0});
     for (std::size_t i = 0; i < m; ++i) {
       const auto j = i + rng.uniform_int(permutation_.size() - i);
       std::swap(permutation_[i], permutation_[j]);
@@ -107,6 +115,37 @@ class SequentialSampler {
     return picked;
   }
 
+  void save(core::CheckpointWriter& writer, const std::string& prefix) const {
+    Matrix<double> order(static_cast<Index>(order_.size()), 1);
+    for (std::size_t i = 0; i < order_.size(); ++i)
+      order(static_cast<Index>(i)) = static_cast<double>(order_[i]);
+    writer.add_matrix(prefix + "/order", order);
+    writer.add_int(prefix + "/position", static_cast<std::int64_t>(position_));
+  }
+  // Refuses (and keeps its state) unless the record is a permutation of this space's indices.
+  void load(const core::CheckpointReader& reader, const std::string& prefix) {
+    const auto size = static_cast<Index>(order_.size());
+    Matrix<double> order(size, 1);  // read_matrix refuses another shape (another space)
+    reader.read_matrix(prefix + "/order", order);
+    const std::int64_t position = reader.read_int(prefix + "/position");
+    core::require(position >= 0 && position <= size, "checkpoint '", reader.source(), "': ", prefix,
+                  "/position = ", position, ", expected 0..", size);
+    std::vector<std::size_t> loaded(order_.size());
+    std::vector<bool> seen(order_.size(), false);
+    for (Index i = 0; i < size; ++i) {
+      const double value = order(i);
+      const bool index = value >= 0 && value < static_cast<double>(size) &&
+                         value == static_cast<double>(static_cast<std::size_t>(value));
+      core::require(index && !seen[static_cast<std::size_t>(value)], "checkpoint '",
+                    reader.source(), "': ", prefix, "/order[", i, "] = ", value,
+                    ", expected each index 0..", size - 1, " once");
+      loaded[static_cast<std::size_t>(i)] = static_cast<std::size_t>(value);
+      seen[static_cast<std::size_t>(value)] = true;
+    }
+    order_ = std::move(loaded);
+    position_ = static_cast<std::size_t>(position);
+  }
+
  private:
   std::vector<std::size_t> order_;
   std::size_t position_;
@@ -128,6 +167,16 @@ class Sampler {
 
   std::vector<std::size_t> sample(core::Rng& rng, std::size_t m) {
     return std::visit([&](auto& sampler) { return sampler.sample(rng, m); }, sampler_);
+  }
+
+  // The sampler's state between calls (only SequentialSampler has one).
+  void save(core::CheckpointWriter& writer, const std::string& prefix) const {
+    if (const auto* sequential = std::get_if<SequentialSampler>(&sampler_))
+      sequential->save(writer, prefix);
+  }
+  void load(const core::CheckpointReader& reader, const std::string& prefix) {
+    if (auto* sequential = std::get_if<SequentialSampler>(&sampler_))
+      sequential->load(reader, prefix);
   }
 
  private:

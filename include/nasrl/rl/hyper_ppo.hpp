@@ -126,9 +126,11 @@ class GhnActor {
   }
   void save(core::CheckpointWriter& writer, const std::string& prefix) {
     ghn_.save(writer, prefix + "/ghn");
+    sampler_.save(writer, prefix + "/sampler");
   }
   void load(const core::CheckpointReader& reader, const std::string& prefix) {
     ghn_.load(reader, prefix + "/ghn");
+    sampler_.load(reader, prefix + "/sampler");
   }
 
   Ghn& ghn() { return ghn_; }
