@@ -6,7 +6,6 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +18,7 @@
 
 #include "darts_summary.hpp"
 #include "darts_training.hpp"
+#include "nasrl/core/csv_rows.hpp"
 #include "nasrl/nn/darts/arch_log.hpp"
 #include "nasrl/nn/dynamic_mlp.hpp"
 
@@ -99,11 +99,9 @@ inline RandomSearchSoFar read_candidates(const fs::path& csv) {
     for (std::string field; fields.size() < 8 && std::getline(row, field, ',');)
       fields.push_back(field);
     const auto field = [&]<class T>(std::size_t i, T value) {
-      const std::string& text = fields[i];
-      const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-      nasrl::core::require(error == std::errc() && end == text.data() + text.size(), "'",
-                           csv.string(), "' row ", so_far.count + 1, " field ", i + 1, " is '",
-                           text, "', expected a number");
+      nasrl::core::require(nasrl::core::parse_csv_cell(fields[i], value), "'", csv.string(),
+                           "' row ", so_far.count + 1, " field ", i + 1, " is '", fields[i],
+                           "', expected a number");
       return value;
     };
     nasrl::core::require(fields.size() == 8 && field(0, 0) == so_far.count, "'", csv.string(),

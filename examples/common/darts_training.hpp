@@ -5,7 +5,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -111,11 +110,8 @@ inline PhaseClock resume_clock(const fs::path& time_log, long iteration) {
   for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
   double seconds[2] = {0, 0};
   bool valid = cells.size() == 3;
-  for (std::size_t i = 0; valid && i < 2; ++i) {
-    const std::string& cell = cells[i + 1];
-    const auto [end, error] = std::from_chars(cell.data(), cell.data() + cell.size(), seconds[i]);
-    valid = error == std::errc() && end == cell.data() + cell.size();
-  }
+  for (std::size_t i = 0; valid && i < 2; ++i)
+    valid = nasrl::core::parse_csv_cell(cells[i + 1], seconds[i]);
   nasrl::core::require(valid, "'", time_log.string(), "' ends with the row '", last,
                        "', expected iteration,seconds,cpu_seconds");
   return {seconds[0], seconds[1]};

@@ -8,12 +8,20 @@
 #include <fstream>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 #include "nasrl/core/atomic_file.hpp"
 #include "nasrl/core/error.hpp"
 
 namespace nasrl::core {
+
+// Whether all of `text` is a number of type T (std::from_chars: no spaces, nothing after it).
+template <class T>
+bool parse_csv_cell(std::string_view text, T& value) {
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return error == std::errc() && end == text.data() + text.size();
+}
 
 // The rows without the header. A last line without its newline is a row torn by a kill while it
 // was appended, and is left out; a first column that is not an integer is an error naming it.
@@ -26,10 +34,8 @@ inline std::string csv_rows_up_to(const std::filesystem::path& path, long last) 
     if (header || in.eof() || line.empty()) continue;
     const std::string first = line.substr(0, line.find(','));
     long value = 0;
-    const auto [end, error] = std::from_chars(first.data(), first.data() + first.size(), value);
-    require(error == std::errc() && end == first.data() + first.size(), "csv_rows_up_to: '",
-            path.string(), "' line ", line_number, " starts with '", first,
-            "', expected an iteration or env-step count");
+    require(parse_csv_cell(first, value), "csv_rows_up_to: '", path.string(), "' line ",
+            line_number, " starts with '", first, "', expected an iteration or env-step count");
     if (value <= last) rows += line + "\n";
   }
   return rows;
