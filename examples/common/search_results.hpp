@@ -57,15 +57,24 @@ inline void write_probe_row(std::ostream& curve, long env_steps,
         << ',' << picks.at(80).params << std::endl;
 }
 
+// Where train_with_probe_curve keeps the checkpoint of the iteration that reached `env_steps`.
+inline std::filesystem::path kept_checkpoint_path(const std::filesystem::path& folder,
+                                                  long env_steps) {
+  return folder / ("checkpoint_" + std::to_string(env_steps) + ".ckpt");
+}
+
 // trainer.train(steps) while curve_path collects the probe set's picks (one episode each, every
 // `every` iterations, and once before training); a resumed run appends to the curve it had, cut
 // back to the checkpoint (the rows of the iterations it runs again go).
 // Ctrl-C / SIGTERM end it with a checkpoint (StopOnSignal: StoppedBySignal is thrown).
+// For each of `keep_at` (env steps), the first iteration that reaches it also writes
+// checkpoint_<steps>.ckpt beside the curve, kept for judging the run at that budget later.
 template <class Trainer, class Envs>
 void train_with_probe_curve(Trainer& trainer, long steps, const std::vector<std::size_t>& probe,
                             int every, Envs& eval_envs, nasrl::core::Communicator& comm,
                             const std::filesystem::path& curve_path, bool resumed,
-                            std::uint64_t seed, const std::string& program) {
+                            std::uint64_t seed, const std::string& program,
+                            const std::vector<long>& keep_at = {}) {
   const bool append = resumed && std::filesystem::exists(curve_path);
   std::ofstream curve;
   if (comm.is_root() && !probe.empty()) {
@@ -84,8 +93,13 @@ void train_with_probe_curve(Trainer& trainer, long steps, const std::vector<std:
   };
   if (!probe.empty() && !append) probe_eval(trainer.env_steps());
   const StopOnSignal stop(comm.size() == 1);
+  long steps_before = trainer.env_steps();
   trainer.train(steps, [&](const auto& stats) {
     if (!probe.empty() && stats.iteration % every == 0) probe_eval(stats.env_steps);
+    for (long milestone : keep_at)
+      if (comm.is_root() && steps_before < milestone && stats.env_steps >= milestone)
+        trainer.save_checkpoint(kept_checkpoint_path(curve_path.parent_path(), milestone));
+    steps_before = stats.env_steps;
     stop.poll(trainer);
   });
   stop.finish(trainer, program);

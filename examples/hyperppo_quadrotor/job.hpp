@@ -44,9 +44,12 @@ using ObsNorm = nasrl::rl::RunningNorm<Quad::obs_dim>;
 struct Options {
   long steps = 12'000'000;
   std::string scenario = "static_goal";
+  std::string judge_scenario;  // empty: the training scenario
   std::string out = "out/hyperppo_quadrotor";
   std::string resume;
   std::string config_json;
+  bool evaluate_only = false;          // judge the --resume checkpoint's GHN as it is, no training
+  std::vector<long> keep_checkpoints;  // env steps at which a copy of the checkpoint is kept
   int seeds = 1;  // > 1: seeds seed, seed + 1, ... each in out/seed_<s>, then one table
   // Staged evaluation: every architecture on eval_episodes, then the stage_keep[k] best of each
   // size class on stage_episodes[k] fresh episodes.
@@ -85,6 +88,10 @@ struct Options {
   // training is unchanged. On by default (README, "The main job"); off in the
   // NASRL_MAIN_JOB_ERROR_INTEGRAL build, whose policies read the integral themselves.
   bool goal_shift = Quad::obs_dim == ShiftedQuad::obs_dim;
+
+  const std::string& judged_scenario() const {
+    return judge_scenario.empty() ? scenario : judge_scenario;
+  }
 };
 
 // Flags that the CLI parser cannot check: a clear error naming the flag.

@@ -64,6 +64,12 @@ void validate(const Options& o) {
     core::require(std::isfinite(value) && value > 0, flag, " ", value, ", expected ", expected);
   };
   core::require(o.steps > 0, "--steps ", o.steps, ", expected > 0");
+  quad_config(o.scenario);
+  try {
+    quad_config(o.judged_scenario());
+  } catch (const Error& error) {
+    core::fail("--judge-scenario: ", error.what());
+  }
   core::require(o.seeds >= 1, "--seeds ", o.seeds, ", expected >= 1");
   core::require(o.eval_episodes >= 1, "--eval-episodes ", o.eval_episodes, ", expected >= 1");
   core::require(o.stage_episodes.size() == o.stage_keep.size(), "--stage-episodes has ",
@@ -97,6 +103,10 @@ void validate(const Options& o) {
                 o.robust_distance, ", expected a distance in [0, inf) metres (0: not required)");
   core::require(o.robust_distance == 0 || o.airframes >= 1, "--robust-distance ", o.robust_distance,
                 " with --airframes 0, expected airframes to judge on");
+  core::require(!o.evaluate_only || !o.resume.empty(),
+                "--evaluate-only without --resume, expected the checkpoint to judge");
+  for (long at : o.keep_checkpoints)
+    core::require(at > 0, "--keep-checkpoints ", at, ", expected env steps > 0");
   core::require(o.seeds == 1 || o.resume.empty(), "--resume with --seeds ", o.seeds,
                 ", expected --seeds 1 (--seeds resumes each "
                 "seed from its own folder)");
@@ -142,9 +152,17 @@ int main(int argc, char** argv) {
   app.add_option("--scenario", options.scenario,
                  "static_goal, dynamic_goal, lissajous, bezier, or mix (all four)")
       ->capture_default_str();
+  app.add_option("--judge-scenario", options.judge_scenario,
+                 "judge every policy on this scenario instead (training stays on --scenario)");
   app.add_option("--out", options.out, "output folder")->capture_default_str();
   app.add_option("--config", options.config_json, "PpoConfig JSON (flags below override it)");
   app.add_option("--resume", options.resume, "continue from this checkpoint");
+  app.add_flag("--evaluate-only", options.evaluate_only,
+               "no training: judge the --resume checkpoint's estimates (e.g. on another "
+               "--scenario) into --out");
+  app.add_option("--keep-checkpoints", options.keep_checkpoints,
+                 "env steps (e.g. 12000000 50000000) at which the training also keeps "
+                 "checkpoint_<steps>.ckpt in --out");
   // Every PpoConfig field (--seed, --envs, --lr, --meta-batch, --kl-adaptive, ...); the search
   // writes its CSV log and checkpoint into --out.
   nasrl_examples::add_ppo_config_options(app, config);

@@ -71,15 +71,18 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   config.csv_log = (out / "train.csv").string();
   config.checkpoint = (out / "checkpoint.ckpt").string();
   if (root) rl::save_config(config, out / "config.json");
-  const auto quad = quad_config(options.scenario);
+  // Judged on --judge-scenario where given (e.g. each scenario of a run trained on the mix).
+  const auto quad = quad_config(options.judged_scenario());
   const auto space = arch::SearchSpace::mlp();
   if (root)
     std::cerr << "hyperppo_quadrotor: seed " << config.seed << ", " << space.size()
-              << " architectures, scenario " << options.scenario << ", " << options.steps
-              << " env steps, " << comm.size() << " rank(s)"
-              << (options.randomize ? ", randomised airframes" : "") << "\n";
+              << " architectures, scenario " << options.scenario << " (judged on "
+              << options.judged_scenario() << "), " << options.steps << " env steps, "
+              << comm.size() << " rank(s)" << (options.randomize ? ", randomised airframes" : "")
+              << "\n";
   const auto wall_start = std::chrono::steady_clock::now();
-  const env::bullet::QuadrotorConfig train_quad = train_quad_config(options, quad);
+  const env::bullet::QuadrotorConfig train_quad =
+      train_quad_config(options, quad_config(options.scenario));
   env::VecEnv<Quad> envs(config.num_envs, core::rank_seed(config.seed, comm.rank()),
                          config.env_threads, train_quad);
   Search trainer(config, space, envs, core::Rng{config.seed});
@@ -95,9 +98,10 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   const std::vector<std::size_t> probe =
       options.probe_archs > 0 ? nasrl_examples::spread_indices(space.size(), options.probe_archs)
                               : std::vector<std::size_t>{};
-  nasrl_examples::train_with_probe_curve(trainer, options.steps, probe, options.probe_every,
-                                         eval_envs, comm, out / "curve.csv", resumed,
-                                         config.seed + 77, "hyperppo_quadrotor");
+  if (!options.evaluate_only)
+    nasrl_examples::train_with_probe_curve(
+        trainer, options.steps, probe, options.probe_every, eval_envs, comm, out / "curve.csv",
+        resumed, config.seed + 77, "hyperppo_quadrotor", options.keep_checkpoints);
   const double train_seconds = seconds_since(wall_start);
 
   // Staged evaluation: all architectures, then the best of each size class on fresh episodes.
@@ -177,6 +181,7 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   nlohmann::json results{
       {"format", 2},
       {"scenario", options.scenario},
+      {"judged_scenario", options.judged_scenario()},
       {"goal_shift",
        options.goal_shift || std::is_same_v<Quad, env::bullet::QuadrotorWithGoalShift>},
       {"env_steps", trainer.env_steps()},
