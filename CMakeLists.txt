@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(nasrl VERSION 0.1.0 DESCRIPTION "Neural architecture search for small RL policies"
+project(nasrl VERSION 0.2.0 DESCRIPTION "Neural architecture search for small RL policies"
         LANGUAGES CXX)
 
 option(NASRL_BUILD_TESTS "Build the Catch2 test suite" ${PROJECT_IS_TOP_LEVEL})

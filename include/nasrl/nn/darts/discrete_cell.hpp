@@ -240,7 +240,7 @@ class DiscreteCell {
     for (std::size_t node = 0; node < choices.size(); ++node)
       for (const auto& choice : choices[node]) {
         core::require(choice.op != Set::zero_index, "DiscreteCell: node ", node,
-                      " would keep a Zero op from state ", choice.from, ", expected a non-Zero op");
+                      " would keep a ZeroOp from state ", choice.from, ", expected another op");
         nodes[node].push_back(
             {choice.from, make_op(choice.op, config.width, std::make_index_sequence<Set::size>{})});
       }

@@ -222,7 +222,7 @@ struct OpSet {
   static constexpr bool contains = (detail::SameTemplate<O, Ops>::value || ...);
 
   static_assert(contains<ZeroOp> && contains<SkipOp>,
-                "OpSet: every op set must contain Zero and Skip (seed 001 §2)");
+                "OpSet: every op set must contain ZeroOp and SkipOp (seed 001 §2)");
   static_assert((Op<Ops<double>> && ...), "OpSet: every entry must satisfy nasrl::nn::darts::Op");
 
   // Position of O in the list.
@@ -245,5 +245,22 @@ struct OpSet {
 
 // The default dense op set of docs/design.md §7.
 using DefaultOpSet = OpSet<ZeroOp, SkipOp, DenseReluOp, DenseTanhOp, DenseOp, ReluOp, TanhOp>;
+
+// The names before 0.2.0 (CHANGELOG.md), kept for one release: they shadowed nn::Dense, nn::Relu
+// and nn::Tanh inside nn::darts.
+template <class S>
+using Zero [[deprecated("nasrl 0.2.0: nn::darts::Zero is ZeroOp")]] = ZeroOp<S>;
+template <class S>
+using Skip [[deprecated("nasrl 0.2.0: nn::darts::Skip is SkipOp")]] = SkipOp<S>;
+template <class S>
+using Dense [[deprecated("nasrl 0.2.0: nn::darts::Dense is DenseOp")]] = DenseOp<S>;
+template <class S>
+using DenseRelu [[deprecated("nasrl 0.2.0: nn::darts::DenseRelu is DenseReluOp")]] = DenseReluOp<S>;
+template <class S>
+using DenseTanh [[deprecated("nasrl 0.2.0: nn::darts::DenseTanh is DenseTanhOp")]] = DenseTanhOp<S>;
+template <class S>
+using Relu [[deprecated("nasrl 0.2.0: nn::darts::Relu is ReluOp")]] = ReluOp<S>;
+template <class S>
+using Tanh [[deprecated("nasrl 0.2.0: nn::darts::Tanh is TanhOp")]] = TanhOp<S>;
 
 }  // namespace nasrl::nn::darts
