@@ -3,6 +3,7 @@
 #include <nasrl/arch/architecture.hpp>
 #include <nasrl/arch/sampler.hpp>
 #include <nasrl/arch/search_space.hpp>
+#include <numeric>
 #include <set>
 
 using namespace nasrl;
@@ -103,6 +104,39 @@ TEST_CASE("search spaces can be ordered by a task's size, listed or filtered", "
   for (const auto& a : narrow) CHECK(a.num_params(18, 4) <= 1000);
   CHECK_THROWS_WITH(SearchSpace::mlp().filtered([](const Architecture&) { return false; }),
                     Catch::Contains("no architectures"));
+}
+
+static std::vector<Index> widths_up_to(Index n) {
+  std::vector<Index> widths(static_cast<std::size_t>(n));
+  std::iota(widths.begin(), widths.end(), Index{1});
+  return widths;
+}
+
+TEST_CASE("SearchSpace::mlp refuses spaces that would exhaust memory, naming the bound", "[arch]") {
+  // 7 widths to depth 16: 3.9e13 architectures; refused before enumerating any.
+  CHECK_THROWS_WITH(SearchSpace::mlp({4, 8, 16, 32, 64, 128, 256}, 16),
+                    "SearchSpace::mlp: 7 widths at depths 1..16 give more than 1000000 "
+                    "architectures, the bound SearchSpace::max_mlp_size");
+  CHECK_THROWS_WITH(SearchSpace::mlp(widths_up_to(1000), 2),
+                    Catch::Contains("1000 widths at depths 1..2"));
+  // Widths whose products overflow num_params, or a policy of 2^40 parameters.
+  CHECK_THROWS_WITH(SearchSpace::mlp({Index{1} << 40}),
+                    Catch::Contains("width 1099511627776 is too large, expected at most 1048576"));
+  CHECK_THROWS_WITH(SearchSpace::mlp({Index{1} << 20}, 2),
+                    "SearchSpace::mlp: architecture 1048576-1048576 has 1099515822081 parameters "
+                    "for 1 inputs and 1 outputs, expected at most 268435456 "
+                    "(SearchSpace::max_mlp_params)");
+  CHECK_THROWS_WITH(SearchSpace::mlp({4}, 1, 0, {.obs_dim = 1 << 20, .act_dim = 1 << 20}),
+                    Catch::Contains("architecture linear has 1099512676352 parameters"));
+  CHECK_THROWS_WITH(SearchSpace::mlp({4}, 1, 1, {.obs_dim = Index{1} << 40, .act_dim = 1}),
+                    Catch::Contains("ParamOrder obs_dim 1099511627776 and act_dim 1, expected at "
+                                    "most 1048576 each"));
+  CHECK(SearchSpace::mlp({Index{1} << 13}, 4).size() == 4);  // 3 * 8193 * 8192 + ... parameters
+}
+
+// Slow (some seconds, 160 MB): 1000^2 architectures enumerated and sorted.
+TEST_CASE("SearchSpace::mlp enumerates a space of max_mlp_size architectures", "[arch][slow]") {
+  CHECK(SearchSpace::mlp(widths_up_to(1000), 2, 2).size() == SearchSpace::max_mlp_size);
 }
 
 TEST_CASE("the uniform sampler draws without replacement", "[arch][sampler]") {

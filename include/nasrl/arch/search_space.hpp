@@ -30,6 +30,13 @@ class SearchSpace {
  public:
   using const_iterator = std::vector<Architecture>::const_iterator;
 
+  // Bounds of mlp(), checked before anything is enumerated: the architectures are held in memory
+  // (some 160 bytes each), and a policy of max_mlp_params floats is 1 GiB before its optimiser
+  // state. Widths and the ParamOrder dimensions are bounded as Architecture::parse bounds widths,
+  // which also keeps num_params' products far from overflowing.
+  static constexpr std::size_t max_mlp_size = 1'000'000;
+  static constexpr Index max_mlp_params = Index{1} << 28;
+
   // Every MLP with min_depth..max_depth hidden layers whose widths are drawn from `widths`; the
   // defaults give HyperPPO's 7 + 49 + 343 + 2401 = 2800 architectures.
   static SearchSpace mlp(std::vector<Index> widths = {4, 8, 16, 32, 64, 128, 256},
@@ -44,8 +51,37 @@ class SearchSpace {
     for (std::size_t i = 0; i < widths.size(); ++i) {
       core::require(widths[i] > 0, "SearchSpace::mlp: width ", widths[i],
                     ", expected positive widths");
+      core::require(widths[i] <= Architecture::max_parsed_width, "SearchSpace::mlp: width ",
+                    widths[i], " is too large, expected at most ", Architecture::max_parsed_width,
+                    " (Architecture::max_parsed_width)");
       core::require(i == 0 || widths[i] != widths[i - 1], "SearchSpace::mlp: width ", widths[i],
                     " is listed twice");
+    }
+    core::require(order.obs_dim <= Architecture::max_parsed_width &&
+                      order.act_dim <= Architecture::max_parsed_width,
+                  "SearchSpace::mlp: ParamOrder obs_dim ", order.obs_dim, " and act_dim ",
+                  order.act_dim, ", expected at most ", Architecture::max_parsed_width, " each");
+    // The largest architecture: max_depth layers of the largest width, or with min_depth 0 the
+    // linear one where the task has more inputs and outputs than the widths.
+    Architecture largest(std::vector<Index>(static_cast<std::size_t>(max_depth), widths.back()));
+    if (min_depth == 0 && Architecture().num_params(order.obs_dim, order.act_dim) >
+                              largest.num_params(order.obs_dim, order.act_dim))
+      largest = Architecture();
+    const Index largest_params = largest.num_params(order.obs_dim, order.act_dim);
+    core::require(largest_params <= max_mlp_params, "SearchSpace::mlp: architecture ",
+                  largest.to_string(), " has ", largest_params, " parameters for ", order.obs_dim,
+                  " inputs and ", order.act_dim, " outputs, expected at most ", max_mlp_params,
+                  " (SearchSpace::max_mlp_params)");
+    // widths.size()^depth architectures per depth, saturated just above the bound.
+    std::size_t size = 0;
+    std::size_t per_depth = 1;
+    for (int depth = 0; depth <= max_depth; ++depth) {
+      if (depth >= min_depth) size += per_depth;
+      core::require(size <= max_mlp_size, "SearchSpace::mlp: ", widths.size(), " widths at depths ",
+                    min_depth, "..", max_depth, " give more than ", max_mlp_size,
+                    " architectures, the bound SearchSpace::max_mlp_size");
+      per_depth =
+          per_depth > max_mlp_size / widths.size() ? max_mlp_size + 1 : per_depth * widths.size();
     }
     std::vector<Architecture> archs;
     for (int depth = min_depth; depth <= max_depth; ++depth) {
