@@ -1,5 +1,6 @@
 # benchmarks/bench_<module>.cpp -> bench_<module>; benchmarks/peers/*.cpp only with
-# -DNASRL_BUILD_PEERS=ON (LibTorch, `scripts/bootstrap --peers`; slow to compile).
+# -DNASRL_BUILD_PEERS=ON (LibTorch, `scripts/bootstrap --peers`; slow to compile); RLtools' PPO
+# Pendulum program only with -DNASRL_BUILD_PEER_RLTOOLS=ON (OpenBLAS and an rl-tools snapshot).
 find_package(benchmark REQUIRED)
 
 file(GLOB nasrl_benchmarks CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
@@ -49,4 +50,45 @@ if(NASRL_BUILD_PEERS AND Torch_FOUND)
   endforeach()
 else()
   message(STATUS "nasrl: peer benchmarks off (-DNASRL_BUILD_PEERS=ON after scripts/bootstrap --peers)")
+endif()
+
+# RLtools' own PPO Pendulum program, beside BM_PpoPendulumRltoolsConfig in one run
+# (peers/rltools_side_by_side.sh). Its own option rather than NASRL_BUILD_PEERS: it needs
+# OpenBLAS and the rl-tools snapshot (MIT, unpacked into the build tree, never into the sources),
+# not LibTorch. Off by default so that a plain build does not compile RLtools.
+option(NASRL_BUILD_PEER_RLTOOLS "Build RLtools' PPO Pendulum program from an rl-tools snapshot" OFF)
+set(NASRL_RLTOOLS_SNAPSHOT ${PROJECT_SOURCE_DIR}/../shared/peers/rl-tools-9acdf5c.tar.gz
+    CACHE FILEPATH "rl-tools at commit 9acdf5c8 as a .tar.gz that unpacks to rl-tools/")
+if(NASRL_BUILD_PEER_RLTOOLS AND EXISTS ${NASRL_RLTOOLS_SNAPSHOT})
+  # OpenBLAS by its own package file, not FindBLAS as nasrl::blas (any BLA_VENDOR): RLtools
+  # declares OpenBLAS's cblas_sgemm itself and reads OPENBLAS_NUM_THREADS.
+  find_package(OpenBLAS CONFIG REQUIRED)
+  set(rltools ${CMAKE_CURRENT_BINARY_DIR}/rltools)
+  add_custom_command(
+    OUTPUT ${rltools}/training.cpp
+    COMMAND ${CMAKE_COMMAND} -DSNAPSHOT=${NASRL_RLTOOLS_SNAPSHOT} -DDIR=${rltools}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/peers/rltools_patch.cmake
+    DEPENDS ${NASRL_RLTOOLS_SNAPSHOT} peers/rltools_patch.cmake
+    COMMENT "Unpacking rl-tools and patching its PPO Pendulum program (peers/rltools_patch.cmake)")
+  add_executable(peer_rltools_ppo_pendulum ${rltools}/training.cpp)
+  # The flags of RLtools' own benchmark target (its src/rl/environments/pendulum/ppo/cpu/
+  # CMakeLists.txt: C++17, -Ofast, -march=native as NASRL_NATIVE gives bench_ppo), with OpenBLAS.
+  set_target_properties(peer_rltools_ppo_pendulum PROPERTIES CXX_STANDARD 17 CXX_EXTENSIONS OFF)
+  target_include_directories(
+    peer_rltools_ppo_pendulum SYSTEM PRIVATE ${rltools}/rl-tools/include
+    ${rltools}/rl-tools/src/rl/environments/pendulum/ppo/cpu ${CMAKE_CURRENT_SOURCE_DIR}/peers)
+  target_compile_definitions(peer_rltools_ppo_pendulum PRIVATE RL_TOOLS_DISABLE_TENSORBOARD
+                             BENCHMARK RL_TOOLS_BACKEND_ENABLE_OPENBLAS)
+  # Compile options only, as there: -Ofast at link time would add crtfastmath's flush-to-zero.
+  target_compile_options(peer_rltools_ppo_pendulum PRIVATE -Ofast)
+  target_link_libraries(peer_rltools_ppo_pendulum PRIVATE ${OpenBLAS_LIBRARIES})
+  nasrl_native(peer_rltools_ppo_pendulum)
+elseif(NASRL_BUILD_PEER_RLTOOLS)
+  message(WARNING "nasrl: no rl-tools snapshot at ${NASRL_RLTOOLS_SNAPSHOT}, so no "
+                  "peer_rltools_ppo_pendulum. Make one from upstream at commit 9acdf5c8:\n"
+                  "  git clone https://github.com/rl-tools/rl-tools\n"
+                  "  git -C rl-tools archive --prefix=rl-tools/ -o <file>.tar.gz 9acdf5c8\n"
+                  "and pass -DNASRL_RLTOOLS_SNAPSHOT=<file>.tar.gz")
+else()
+  message(STATUS "nasrl: RLtools peer off (-DNASRL_BUILD_PEER_RLTOOLS=ON, libopenblas-dev)")
 endif()
