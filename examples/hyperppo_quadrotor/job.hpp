@@ -14,8 +14,10 @@
 
 #include "nasrl/arch/architecture.hpp"
 #include "nasrl/core/communicator.hpp"
+#include "nasrl/deploy/c_header.hpp"
 #include "nasrl/env/bullet/quadrotor.hpp"
 #include "nasrl/env/bullet/quadrotor_error_integral.hpp"
+#include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/selection.hpp"
 #include "nasrl/eval/table.hpp"
 #include "nasrl/nn/dynamic_mlp.hpp"
@@ -48,7 +50,10 @@ struct Options {
   std::string out = "out/hyperppo_quadrotor";
   std::string resume;
   std::string config_json;
-  bool evaluate_only = false;          // judge the --resume checkpoint's GHN as it is, no training
+  bool evaluate_only = false;
+  std::vector<std::string> judge_archs;  // also judged on the finalists' episodes
+  std::string export_arch;  // with --resume: export this architecture's estimate only          //
+                            // judge the --resume checkpoint's GHN as it is, no training
   std::vector<long> keep_checkpoints;  // env steps at which a copy of the checkpoint is kept
   int seeds = 1;  // > 1: seeds seed, seed + 1, ... each in out/seed_<s>, then one table
   // Staged evaluation: every architecture on eval_episodes, then the stage_keep[k] best of each
@@ -122,6 +127,18 @@ decltype(auto) with_judged_env(bool goal_shift, Judge&& judge) {
   return judge.template operator()<Quad>();
 }
 
+// The scripted HoverController (cascaded PD, raw observations, no goal shift) on the given
+// episodes: the non-learned reference of every table.
+nasrl::eval::ArchitectureResult scripted_reference(const nasrl::env::bullet::QuadrotorConfig&,
+                                                   const nasrl::eval::EvalOptions& episodes,
+                                                   int num_envs, int threads);
+// The policy as the firmware takes it: policy.h (float), policy_int8.h, and policy.ckpt
+// (deploy::load_policy, export_policy) in `out`.
+struct ExportedFiles {
+  nasrl::deploy::ExportReport float_header, int8_header;
+};
+ExportedFiles export_policy_files(const Policy& policy, const ObsNorm& obs_norm,
+                                  const fs::path& out);
 void record_trajectory(const Policy& policy, const ObsNorm& obs_norm,
                        const nasrl::env::bullet::QuadrotorConfig& config, bool goal_shift,
                        std::uint64_t start_seed, const fs::path& path);

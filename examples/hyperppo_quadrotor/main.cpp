@@ -28,6 +28,7 @@
 #include "../common/quad_robustness.hpp"
 #include "../common/stop_on_signal.hpp"
 #include "job.hpp"
+#include "nasrl/arch/search_space.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/rl/config_json.hpp"
 
@@ -105,6 +106,18 @@ void validate(const Options& o) {
                 " with --airframes 0, expected airframes to judge on");
   core::require(!o.evaluate_only || !o.resume.empty(),
                 "--evaluate-only without --resume, expected the checkpoint to judge");
+  core::require(o.export_arch.empty() || !o.resume.empty(), "--export-arch ", o.export_arch,
+                " without --resume, expected the checkpoint whose GHN estimates it");
+  if (!o.export_arch.empty()) try {
+      arch::Architecture::parse(o.export_arch);
+    } catch (const Error& error) {
+      core::fail("--export-arch: ", error.what());
+    }
+  for (const auto& text : o.judge_archs) try {
+      static_cast<void>(arch::SearchSpace::mlp().index_of(arch::Architecture::parse(text)));
+    } catch (const Error& error) {
+      core::fail("--judge-archs: ", error.what());
+    }
   for (long at : o.keep_checkpoints)
     core::require(at > 0, "--keep-checkpoints ", at, ", expected env steps > 0");
   core::require(o.seeds == 1 || o.resume.empty(), "--resume with --seeds ", o.seeds,
@@ -160,6 +173,12 @@ int main(int argc, char** argv) {
   app.add_flag("--evaluate-only", options.evaluate_only,
                "no training: judge the --resume checkpoint's estimates (e.g. on another "
                "--scenario) into --out");
+  app.add_option("--judge-archs", options.judge_archs,
+                 "also judge these architectures of the space (e.g. 4 8 16) on the finalists' "
+                 "episodes, into results.json's judged_archs");
+  app.add_option("--export-arch", options.export_arch,
+                 "with --resume: write the checkpoint's GHN estimate of this architecture (e.g. "
+                 "4 or 16-8) as policy.h, policy_int8.h and policy.ckpt in --out, nothing else");
   app.add_option("--keep-checkpoints", options.keep_checkpoints,
                  "env steps (e.g. 12000000 50000000) at which the training also keeps "
                  "checkpoint_<steps>.ckpt in --out");

@@ -93,6 +93,16 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
     if (root) std::cerr << "resumed at iteration " << trainer.iteration() << "\n";
   }
 
+  if (!options.export_arch.empty()) {  // the seed's "one inference step" for any architecture
+    const auto policy = trainer.ghn().estimate(arch::Architecture::parse(options.export_arch));
+    const auto files = export_policy_files(policy, trainer.obs_norm(), out);
+    if (root)
+      std::printf("exported the GHN estimate of %s at %ld env steps to %s: %zu bytes of flash\n",
+                  options.export_arch.c_str(), trainer.env_steps(), (out / "policy.h").c_str(),
+                  files.float_header.flash_bytes);
+    return {};
+  }
+
   // Learning curve: a fixed probe set spread over the space (by parameter count).
   env::VecEnv<Quad> eval_envs(options.eval_envs, config.seed + 1000, config.env_threads, quad);
   const std::vector<std::size_t> probe =
@@ -159,6 +169,21 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   print_row("max", picks.max);
   for (int p : percents) print_row(std::to_string(p) + " % (min-max)", picks.at(p));
   print_row("80 % (raw ratio)", raw_picks.at(80));
+  // The non-learned reference on the finalists' episodes (the last stage's start states).
+  eval::EvalOptions last_stage;
+  last_stage.episodes = staged.stages.back().episodes;
+  last_stage.seed = eval::stage_seed(staged.seed, staged.stages.size() - 1);
+  const eval::ArchitectureResult scripted =
+      scripted_reference(quad, last_stage, options.eval_envs, config.env_threads);
+  print_row("scripted HoverController", scripted);
+  // Named architectures (--judge-archs), as the GHN estimates them, on the same episodes.
+  std::vector<std::size_t> named;
+  for (const auto& text : options.judge_archs)
+    named.push_back(space.index_of(arch::Architecture::parse(text)));
+  const eval::ResultTable named_rows =
+      named.empty() ? eval::ResultTable{}
+                    : evaluate_subset(named, last_stage.episodes, last_stage.seed);
+  for (const auto& row : named_rows) print_row("judged " + row.arch, row);
 
   // Robustness: a policy on randomised airframes (the same ones for every policy of this seed).
   nasrl_examples::AirframeJudging judging{options.airframes, options.airframe_episodes,
@@ -193,7 +218,10 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
       {"ranks", comm.size()},
       {"ghn_decoder_features", trainer.ghn().config.decoder_features},
       {"ghn_params", core::num_params(trainer.ghn())},
-      {"max", nasrl_examples::row_json(picks.max)}};
+      {"max", nasrl_examples::row_json(picks.max)},
+      {"scripted", nasrl_examples::row_json(scripted)}};
+  for (const auto& row : named_rows)
+    results["judged_archs"][row.arch] = nasrl_examples::row_json(row);
   for (std::size_t s = 0; s < staged.stages.size(); ++s)
     results["stages"].push_back({{"episodes", staged.stages[s].episodes},
                                  {"keep_per_class", staged.stages[s].keep},
@@ -389,13 +417,7 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
                     eval::episode_seed(judge.eval_seed, 0), out / "trajectory.csv");
   // The exported policy three ways: the C header in float and in int8 (scripts/firmware_size
   // compiles them for the Crazyflie's Cortex-M4F), and a policy file to export or fly it again.
-  const auto report =
-      deploy::export_c_header(exported_policy, exported_norm, out / "policy.h", "quad_policy");
-  deploy::ExportOptions int8;
-  int8.format = deploy::WeightFormat::int8;
-  const auto int8_report = deploy::export_c_header(exported_policy, exported_norm,
-                                                   out / "policy_int8.h", "quad_policy", int8);
-  deploy::save_policy(out / "policy.ckpt", exported_policy, exported_norm);
+  const auto [report, int8_report] = export_policy_files(exported_policy, exported_norm, out);
   // The best finalist as the GHN estimates it, to fly or export it again (export_policy).
   deploy::save_policy(out / "policy_max.ckpt",
                       trainer.ghn().estimate(arch::Architecture::parse(picks.max.arch)),
