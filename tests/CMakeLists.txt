@@ -15,7 +15,7 @@ if(TARGET nasrl::mpi)  # MPI modules: MPI_Init around the Catch2 session
 endif()
 
 # Modules that need an optional dependency.
-set(nasrl_bullet_modules env_bullet deploy_flight)
+set(nasrl_bullet_modules env_bullet deploy_flight crazyflie)
 set(nasrl_mpi_modules dist)
 set(nasrl_blas_modules nn_blas)
 
