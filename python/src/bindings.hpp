@@ -9,7 +9,9 @@
 
 #include <mutex>
 #include <string>
+#include <thread>
 
+#include <nasrl/core/error.hpp>
 #include <nasrl/core/types.hpp>
 #include <nasrl/nn/activation.hpp>
 #include <nasrl/nn/dynamic_mlp.hpp>
@@ -34,6 +36,46 @@ struct Policy {
   Mlp mlp;
   ObsNorm obs_norm;
   std::mutex forward_mutex;
+};
+
+// One Python thread at a time per object (a run, a VecEnv, an env): their calls release the GIL,
+// so a second thread's call would race the first; it is refused instead. The thread inside may
+// call again (a train callback that saves or evaluates the run). Entered and left with the GIL
+// held, which orders the accesses, so no lock and no atomics: a Scope must not outlive a
+// py::gil_scoped_release begun after it.
+class ThreadGuard {
+ public:
+  class Scope {
+   public:
+    explicit Scope(ThreadGuard& guard) : guard_(guard) {}
+    Scope(const Scope&) = delete;
+    Scope& operator=(const Scope&) = delete;
+    ~Scope() { --guard_.depth_; }
+
+   private:
+    ThreadGuard& guard_;
+  };
+
+  // `call` (a string literal) is the method; `object` names the object as Python writes it,
+  // e.g. "VecEnv('", name, "')".
+  template <class... Object>
+  [[nodiscard]] Scope enter(const char* call, const Object&... object) {
+    const auto self = std::this_thread::get_id();
+    if (depth_ > 0 && owner_ != self)
+      core::fail(object..., ".", call, ": refused, another Python thread is in ", call_,
+                 "() of this object (its calls release the GIL); give each thread its own "
+                 "object or serialise the calls with a lock");
+    if (depth_++ == 0) {
+      owner_ = self;
+      call_ = call;
+    }
+    return Scope(*this);
+  }
+
+ private:
+  std::thread::id owner_;
+  const char* call_ = nullptr;
+  int depth_ = 0;
 };
 
 // A (rows, cols) float64 array holding a copy of a column-major cols x rows matrix: an

@@ -39,10 +39,25 @@ Eigen::Map<const Matrix<double>> columns_of(const DoubleArray& array, Index widt
 namespace {
 
 // JSON is the one conversion between Python values and PpoConfig fields, so that attributes,
-// dicts and files share config_from_json's checks and error texts.
-nlohmann::json json_of(const py::handle& value) {
-  const auto text = py::module_::import("json").attr("dumps")(value).cast<std::string>();
-  return nlohmann::json::parse(text);
+// dicts and files share config_from_json's checks and error texts. Each field is converted alone,
+// so that a value JSON cannot hold (NaN, infinity, an object json cannot write) is refused naming
+// its key; Python's json writes NaN as the invalid token NaN by default.
+nlohmann::json json_of(const py::dict& fields) {
+  const py::object dumps = py::module_::import("json").attr("dumps");
+  nlohmann::json json = nlohmann::json::object();
+  for (const auto& [key, value] : fields) {
+    const auto name = py::str(key).cast<std::string>();
+    try {
+      json[name] =
+          nlohmann::json::parse(dumps(value, py::arg("allow_nan") = false).cast<std::string>());
+    } catch (const py::error_already_set& error) {
+      if (!error.matches(PyExc_ValueError) && !error.matches(PyExc_TypeError)) throw;
+      core::fail("PpoConfig: key '", name, "' has value ", py::repr(value).cast<std::string>(),
+                 ", which JSON cannot hold (", py::str(error.value()).cast<std::string>(),
+                 "), expected a finite number, a string, a bool or a list of them");
+    }
+  }
+  return json;
 }
 py::object python_of(const nlohmann::json& json) {
   return py::module_::import("json").attr("loads")(json.dump());

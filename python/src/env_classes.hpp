@@ -99,6 +99,7 @@ class SingleEnv {
   explicit SingleEnv(const typename E::Config& config) : env_(config) {}
 
   py::tuple reset(std::optional<std::uint64_t> seed) {
+    const auto scope = guard_.enter("reset", EnvTraits<E>::name);
     if (seed || !seeded_) {
       seeds_ = core::Rng(seed.value_or(detail::entropy_seed()));
       seeded_ = true;
@@ -115,6 +116,7 @@ class SingleEnv {
 
   py::tuple step(const DoubleArray& action) {
     const char* name = EnvTraits<E>::name;
+    const auto scope = guard_.enter("step", name);
     core::require(action.ndim() == 1 && action.shape(0) == E::act_dim, name, ".step: action of ",
                   action.ndim(), " dimensions and ", action.size(), " entries, expected shape (",
                   E::act_dim, ",)");
@@ -140,6 +142,7 @@ class SingleEnv {
   core::Rng seeds_{0};
   bool seeded_ = false;
   bool running_ = false;
+  ThreadGuard guard_;
 };
 
 // Gymnasium 1.x's VectorEnv with autoreset mode SAME_STEP, as the C++ VecEnv resets within the
@@ -154,6 +157,7 @@ class VecEnvBinding {
   }
 
   py::tuple reset(std::optional<std::uint64_t> seed) {
+    const auto scope = guard_.enter("reset", "VecEnv('", EnvTraits<E>::name, "')");
     if (seed) {  // every episode-seed stream restarts from `seed`: rebuilt as at construction
       auto rebuilt = std::make_unique<env::VecEnv<E>>(envs_->size(), *seed, threads_, config_);
       envs_ = std::move(rebuilt);
@@ -170,6 +174,7 @@ class VecEnvBinding {
   py::tuple step(const DoubleArray& actions) {
     const Index n = envs_->size();
     const char* name = EnvTraits<E>::name;
+    const auto scope = guard_.enter("step", "VecEnv('", name, "')");
     core::require(actions.ndim() == 2 && actions.shape(0) == n && actions.shape(1) == E::act_dim,
                   "VecEnv('", name, "').step: actions of ", actions.ndim(), " dimensions and ",
                   actions.size(), " entries, expected shape (", n, ", ", E::act_dim, ")");
@@ -233,6 +238,7 @@ class VecEnvBinding {
   typename E::Config config_;
   std::unique_ptr<env::VecEnv<E>> envs_;
   bool started_ = false;
+  ThreadGuard guard_;
 };
 
 // An env option: its Python keyword and the config field it sets.

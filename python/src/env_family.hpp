@@ -59,7 +59,8 @@ inline ObsNorm dynamic_copy(const auto& norm) {
 }  // namespace detail
 
 // A PPO or HyperPPO run with its own VecEnv. The config is checked before any env is built, so a
-// bad config gets PpoConfig's error rather than the VecEnv's.
+// bad config gets PpoConfig's error rather than the VecEnv's. Every call on it goes through
+// enter() (one Python thread at a time, see ThreadGuard).
 template <class E, class Trainer>
 struct Run {
   template <class... Extra>
@@ -70,9 +71,15 @@ struct Run {
              env_config),
         trainer(config, extra..., envs, core::Rng{seed}) {}
 
+  [[nodiscard]] ThreadGuard::Scope enter(const char* call) const {
+    return guard.enter(call, std::is_same_v<Trainer, rl::Ppo<E>> ? "Ppo" : "HyperPpo", "('",
+                       EnvTraits<E>::name, "')");
+  }
+
   typename E::Config env_config;
   env::VecEnv<E> envs;
   Trainer trainer;
+  mutable ThreadGuard guard;
 };
 
 // train(steps, callback): the GIL is released while the trainer runs and taken for the callback
@@ -80,6 +87,7 @@ struct Run {
 // after that iteration and is raised from train(), the run left between two iterations.
 template <class R>
 void train(R& run, long steps, const py::object& callback) {
+  const auto scope = run.enter("train");
   std::optional<py::error_already_set> raised;
   {
     py::gil_scoped_release release;
@@ -127,6 +135,16 @@ env::VecEnv<E> eval_envs(const typename E::Config& config, Index num_envs, std::
   return env::VecEnv<E>(num_envs, seed, threads, config);
 }
 
+// The read-only property `name` of a run: get(run), entered as the call `name`.
+template <class Cls, class Get>
+void guarded_property(Cls& cls, const char* name, Get get) {
+  using R = typename Cls::type;
+  cls.def_property_readonly(name, [name, get](const R& run) {
+    const auto scope = run.enter(name);
+    return get(run);
+  });
+}
+
 template <class Cls>
 void bind_trainer_common(Cls& cls) {
   using R = typename Cls::type;
@@ -134,6 +152,7 @@ void bind_trainer_common(Cls& cls) {
       .def(
           "save",
           [](R& run, const std::string& path) {
+            const auto scope = run.enter("save");
             py::gil_scoped_release release;
             run.trainer.save_checkpoint(path);
           },
@@ -141,19 +160,19 @@ void bind_trainer_common(Cls& cls) {
       .def(
           "load",
           [](R& run, const std::string& path) {
+            const auto scope = run.enter("load");
             py::gil_scoped_release release;
             run.trainer.load_checkpoint(path);
           },
-          py::arg("path"))
-      .def_property_readonly("iteration", [](const R& run) { return run.trainer.iteration(); })
-      .def_property_readonly("env_steps", [](const R& run) { return run.trainer.env_steps(); })
-      .def_property_readonly("learning_rate",
-                             [](const R& run) { return run.trainer.learning_rate(); })
-      .def_property_readonly("config", [](const R& run) { return run.trainer.config(); })
-      .def_property_readonly(
-          "last_stats", [](const R& run) { return detail::stats_dict(run.trainer.last_stats()); })
-      .def_property_readonly(
-          "obs_norm", [](const R& run) { return detail::dynamic_copy(run.trainer.obs_norm()); });
+          py::arg("path"));
+  guarded_property(cls, "iteration", [](const R& run) { return run.trainer.iteration(); });
+  guarded_property(cls, "env_steps", [](const R& run) { return run.trainer.env_steps(); });
+  guarded_property(cls, "learning_rate", [](const R& run) { return run.trainer.learning_rate(); });
+  guarded_property(cls, "config", [](const R& run) { return run.trainer.config(); });
+  guarded_property(cls, "last_stats",
+                   [](const R& run) { return detail::stats_dict(run.trainer.last_stats()); });
+  guarded_property(cls, "obs_norm",
+                   [](const R& run) { return detail::dynamic_copy(run.trainer.obs_norm()); });
 }
 
 template <class E>
@@ -188,15 +207,11 @@ void bind_env_family(py::module_& m, const std::string& prefix) {
             return std::make_unique<PpoRun>(config, 1, config_of(env_config), env_seed, seed);
           }),
           py::arg("config"), py::arg("env_config"), py::arg("env_seed"), py::arg("seed"))
-      .def_property_readonly("policy",
-                             [](const PpoRun& run) {
-                               return Policy(run.trainer.policy(),
-                                             detail::dynamic_copy(run.trainer.obs_norm()));
-                             })
       .def(
           "evaluate",
           [](PpoRun& run, int episodes, Index num_envs, std::uint64_t env_seed, std::uint64_t seed,
              int threads) {
+            const auto scope = run.enter("evaluate");
             py::gil_scoped_release release;
             auto envs = eval_envs<E>(run.env_config, num_envs, env_seed,
                                      threads > 0 ? threads : run.trainer.config().env_threads);
@@ -206,6 +221,9 @@ void bind_env_family(py::module_& m, const std::string& prefix) {
           py::arg("episodes"), py::arg("num_envs"), py::arg("env_seed"), py::arg("seed"),
           py::arg("threads"));
   bind_trainer_common(ppo);
+  guarded_property(ppo, "policy", [](const PpoRun& run) {
+    return Policy(run.trainer.policy(), detail::dynamic_copy(run.trainer.obs_norm()));
+  });
 
   using Hyper = rl::HyperPpo<E, max_search_depth>;
   using HyperRun = Run<E, Hyper>;
@@ -219,10 +237,10 @@ void bind_env_family(py::module_& m, const std::string& prefix) {
            }),
            py::arg("config"), py::arg("space"), py::arg("env_config"), py::arg("env_seed"),
            py::arg("seed"), py::keep_alive<1, 3>())
-      .def_property_readonly("space", [](const HyperRun& run) { return run.trainer.space(); })
       .def(
           "estimate",
           [](const HyperRun& run, const arch::Architecture& arch) {
+            const auto scope = run.enter("estimate");
             py::gil_scoped_release release;
             return Policy(run.trainer.ghn().estimate(arch),
                           detail::dynamic_copy(run.trainer.obs_norm()));
@@ -232,6 +250,7 @@ void bind_env_family(py::module_& m, const std::string& prefix) {
           "evaluate_all",
           [](HyperRun& run, int episodes, Index num_envs, std::uint64_t env_seed,
              std::uint64_t seed, int threads) {
+            const auto scope = run.enter("evaluate_all");
             py::gil_scoped_release release;
             auto envs = eval_envs<E>(run.env_config, num_envs, env_seed,
                                      threads > 0 ? threads : run.trainer.config().env_threads);
@@ -244,6 +263,7 @@ void bind_env_family(py::module_& m, const std::string& prefix) {
           py::arg("episodes"), py::arg("num_envs"), py::arg("env_seed"), py::arg("seed"),
           py::arg("threads"));
   bind_trainer_common(hyper);
+  guarded_property(hyper, "space", [](const HyperRun& run) { return run.trainer.space(); });
 }
 
 }  // namespace nasrl::python
