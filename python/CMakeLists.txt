@@ -16,9 +16,11 @@ set(nasrl_python_sources src/module.cpp src/core.cpp src/eval.cpp src/pendulum.c
 if(TARGET nasrl::bullet)
   list(APPEND nasrl_python_sources src/quadrotor.cpp src/walker.cpp)
 endif()
-# The module and the C++ runs its tests compare against get the same flags. No floating-point
-# contraction: with it GCC fuses a * b + c into one FMA or not depending on what got inlined
-# where, and the same Pendulum episode drifted apart in the module and a C++ program by step 78.
+# The module and the C++ runs its tests compare against get the same flags (and setup.py, which
+# builds the module for `pip install ./python`, the same again: keep the two in step). No
+# floating-point contraction: with it GCC fuses a * b + c into one FMA or not depending on what
+# got inlined where, and the same Pendulum episode drifted apart in the module and a C++ program
+# by step 78.
 function(nasrl_python_target target)
   target_link_libraries(${target} PRIVATE nasrl::nasrl nlohmann_json::nlohmann_json)
   if(TARGET nasrl::bullet)
