@@ -1,8 +1,10 @@
 """nasrl from Python: the environments, PPO and HyperPPO, evaluation and export, at C++ speed.
 
 A thin layer over the header-only C++ library (nasrl._core, built with pybind11). Every call that
-steps, trains or evaluates releases the GIL. Bad input raises nasrl.Error, a ValueError, with the
-C++ library's message.
+steps, trains or evaluates releases the GIL, so threads run at once on objects of their own; a
+run, VecEnv or env takes one thread at a time (a second thread's call while one is inside raises
+nasrl.Error; the thread inside may call again, as a train callback does). Bad input raises
+nasrl.Error, a ValueError, with the C++ library's message.
 """
 
 from . import _core
