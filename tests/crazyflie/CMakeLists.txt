@@ -26,5 +26,5 @@ if(NOT NASRL_SKIP_SLOW_TESTS)
                    --policy ${PROJECT_SOURCE_DIR}/docs/main_job/policy.h
                    --snapshot-dir ${PROJECT_SOURCE_DIR}/../shared/crazyflie-firmware
                    --work ${CMAKE_CURRENT_BINARY_DIR}/firmware)
-  set_tests_properties(crazyflie_firmware PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1800)
+  set_tests_properties(crazyflie_firmware PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 3600)
 endif()

@@ -67,13 +67,14 @@ for file in Makefile app-config; do copy "$app_source/$file" "$app/$file"; done
 for file in "$app_source"/src/*; do copy "$file" "$app/src/${file##*/}"; done
 for file in "$here"/baseline/*; do copy "$file" "$app/baseline/${file##*/}"; done
 
-# Section sizes of cf2.elf by where they live: flash (with the initial values of .data and
-# .ccmdata), SRAM and CCM.
+# Section sizes of cf2.elf by the memory they live in (addresses in decimal, as size -A prints
+# them): flash 0x08000000 (plus the initial values of .data and .ccmdata), SRAM 0x20000000, CCM
+# 0x10000000.
 memory() {
   arm-none-eabi-size -A "$app/build/cf2.elf" | awk '
-    $3 >= 0x08000000 && $3 < 0x08100000 {flash += $2}
-    $3 >= 0x20000000 && $3 < 0x20020000 {sram += $2}
-    $3 >= 0x10000000 && $3 < 0x10010000 {ccm += $2}
+    $3 >= 134217728 && $3 < 135266304 {flash += $2}
+    $3 >= 536870912 && $3 < 537001984 {sram += $2}
+    $3 >= 268435456 && $3 < 268500992 {ccm += $2}
     $1 == ".data" || $1 == ".ccmdata" {flash += $2}
     END {print flash + 0, sram + 0, ccm + 0}'
 }
