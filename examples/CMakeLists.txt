@@ -49,6 +49,30 @@ if(TARGET hyperppo_quadrotor)
                                      NASRL_MAIN_JOB_GOAL_SHIFT=$<BOOL:${NASRL_MAIN_JOB_GOAL_SHIFT}>)
 endif()
 
+# Every example's --help fits 100 columns and lists its flags under exactly these headings, in
+# this order (common/help_format.hpp, common/test_help.sh); readme_tour takes no flags.
+if(NASRL_BUILD_TESTS)
+  set(nasrl_ppo "PPO (PpoConfig)")
+  set(nasrl_help_custom_search_space Run DARTS ${nasrl_ppo})
+  set(nasrl_help_darts_pendulum Run Search DARTS Evaluation ${nasrl_ppo})
+  set(nasrl_help_darts_quadrotor Run Quadrotor Search DARTS Evaluation ${nasrl_ppo})
+  set(nasrl_help_darts_walker Run Walker Search DARTS Evaluation ${nasrl_ppo})
+  set(nasrl_help_env_rollout Run Quadrotor)
+  set(nasrl_help_export_policy Positionals Run Evaluation Robustness Export)
+  set(nasrl_help_hyperppo_quadrotor Run Quadrotor Search Evaluation Robustness Export ${nasrl_ppo})
+  set(nasrl_help_hyperppo_walker Run Walker Search ${nasrl_ppo})
+  set(nasrl_help_ppo_quadrotor Run Quadrotor Evaluation Robustness ${nasrl_ppo})
+  set(nasrl_help_ppo_walker Run Walker Evaluation ${nasrl_ppo})
+  set(nasrl_help_sparse_walker Run "Sparse policies" Evaluation ${nasrl_ppo})
+  foreach(name custom_search_space darts_pendulum darts_quadrotor darts_walker env_rollout
+               export_policy hyperppo_quadrotor hyperppo_walker ppo_quadrotor ppo_walker
+               sparse_walker)
+    add_test(NAME ${name}_help
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/common/test_help.sh $<TARGET_FILE:${name}>
+                     ${nasrl_help_${name}})
+  endforeach()
+endif()
+
 # The main job checks its flags before it trains: a bad value gets an error naming the flag.
 if(NASRL_BUILD_TESTS AND TARGET hyperppo_quadrotor)
   function(nasrl_main_job_flag_test name expected)

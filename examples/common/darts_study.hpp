@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "darts_methods.hpp"
+#include "help_format.hpp"
 #include "nasrl/rl/config_json.hpp"
 #include "ppo_cli.hpp"
 #include "stop_on_signal.hpp"
@@ -49,45 +50,66 @@ int run_study(int argc, char** argv, Task task, const std::string& description) 
   options.out = std::string("out/") + task.program;
   task.study_defaults(options);
   CLI::App app{description};
-  app.add_option("--seeds", options.seeds, "run seeds (override --seed)")->capture_default_str();
+  use_help_format(app);
+  app.add_option("--seeds", options.seeds, "run seeds (override --seed)")
+      ->capture_default_str()
+      ->group("Run");
   app.add_option("--methods", options.methods,
                  "darts, random (after darts with --random-budget seconds), mlp, cells")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Run");
   app.add_option("--search-steps", options.search_steps, "supernet training env steps")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--retrain-steps", options.retrain_steps,
                  "env steps of every retraining, of the MLP and of each spread cell")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--candidate-steps", options.candidate_steps,
                  "env steps per random-search candidate")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--random-budget", options.random_budget,
                  "random search's budget: steps (the supernet search's env steps) or seconds "
                  "(its wall-clock)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"steps", "seconds"}));
+      ->check(CLI::IsMember({"steps", "seconds"}))
+      ->group("Search");
   app.add_option("--spread-cells", options.spread_cells,
                  "cells: random cells trained per seed (the same cells for every seed)")
       ->capture_default_str()
-      ->check(CLI::Range(2, 1000));
+      ->check(CLI::Range(2, 1000))
+      ->group("Search");
   app.add_option("--spread-draw-seed", options.spread_draw_seed,
                  "cells: the seed the random cells are drawn from (not the run seed)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--alpha-lr", options.alpha_learning_rate,
                  "initial learning rate of α (follows the schedule with θ's); 0: --lr")
-      ->capture_default_str();
-  app.add_option("--width", options.width, "features per cell state")->capture_default_str();
-  app.add_option("--cells", options.num_cells, "stacked cells")->capture_default_str();
+      ->capture_default_str()
+      ->group("DARTS");
+  app.add_option("--width", options.width, "features per cell state")
+      ->capture_default_str()
+      ->group("DARTS");
+  app.add_option("--cells", options.num_cells, "stacked cells")
+      ->capture_default_str()
+      ->group("DARTS");
   app.add_option("--cell-inputs", options.num_inputs, "inputs per cell (1 or 2)")
-      ->capture_default_str();
-  app.add_option("--keep", options.keep, "K, edges kept per node by δ(α)")->capture_default_str();
+      ->capture_default_str()
+      ->group("DARTS");
+  app.add_option("--keep", options.keep, "K, edges kept per node by δ(α)")
+      ->capture_default_str()
+      ->group("DARTS");
   app.add_option("--temperature", options.temperature, "softmax temperature of α")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("DARTS");
   app.add_option("--eval-episodes", options.eval_episodes, "deterministic evaluation episodes")
-      ->capture_default_str();
-  app.add_option("--out", options.out, "output folder")->capture_default_str();
+      ->capture_default_str()
+      ->group("Evaluation");
+  app.add_option("--out", options.out, "output folder")->capture_default_str()->group("Run");
   app.add_flag("--summarize", options.summarize,
-               "only write tables, plots and cell.dot from the seed folders in --out");
+               "only write tables, plots and cell.dot from the seed folders in --out")
+      ->group("Run");
   task.add_options(app);
   add_ppo_config_options(app, config);
   CLI11_PARSE(app, argc, argv);

@@ -16,6 +16,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "help_format.hpp"
 #include "nasrl/core/communicator.hpp"
 #include "nasrl/rl/config.hpp"
 #include "nasrl/rl/config_json.hpp"
@@ -129,6 +130,7 @@ inline bool load_config_flag(int argc, char** argv, nasrl::rl::PpoConfig& config
   }
 }
 
+// The flags form the group ppo_group, which --help lists last (help_format.hpp).
 inline void add_ppo_config_options(CLI::App& app, nasrl::rl::PpoConfig& config) {
   nasrl::rl::visit_fields(config, [&](const char* name, auto& value) {
     using T = std::decay_t<decltype(value)>;
@@ -145,15 +147,18 @@ inline void add_ppo_config_options(CLI::App& app, nasrl::rl::PpoConfig& config) 
                }
              },
              help)
-          ->default_str(detail::enum_name(value));
+          ->default_str(detail::enum_name(value))
+          ->group(ppo_group);
     } else if constexpr (std::is_same_v<T, bool>) {
-      app.add_option(names, value, help + " (true/false)")->default_str(value ? "true" : "false");
+      app.add_option(names, value, help + " (true/false)")
+          ->default_str(value ? "true" : "false")
+          ->group(ppo_group);
     } else if constexpr (std::is_same_v<T, std::vector<long>>) {
       std::ostringstream shown;
       for (std::size_t i = 0; i < value.size(); ++i) shown << (i ? " " : "") << value[i];
-      app.add_option(names, value, help + " (a list)")->default_str(shown.str());
+      app.add_option(names, value, help + " (a list)")->default_str(shown.str())->group(ppo_group);
     } else {
-      app.add_option(names, value, help)->capture_default_str();
+      app.add_option(names, value, help)->capture_default_str()->group(ppo_group);
     }
   });
 }

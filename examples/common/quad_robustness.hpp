@@ -50,23 +50,28 @@ struct AirframeJudging {
   double crash_limit = 0.05;
 };
 
-// --airframes and --airframe-episodes.
+// --airframes, --airframe-episodes and the limits of a flown airframe, in the Robustness group of
+// --help.
 inline void add_airframe_options(CLI::App& app, AirframeJudging& judging) {
   app.add_option("--airframes", judging.airframes,
                  "judge the policy on this many randomised airframes (0: none)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::NonNegativeNumber)
+      ->group("Robustness");
   app.add_option("--airframe-episodes", judging.episodes_per_airframe,
                  "episodes on each randomised airframe")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber)
+      ->group("Robustness");
   app.add_option("--airframe-distance-limit", judging.distance_limit,
                  "count an airframe as flown when its hover error is at most this [m]")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber)
+      ->group("Robustness");
   app.add_option("--airframe-crash-limit", judging.crash_limit, "and its crash rate at most this")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(CLI::Range(0.0, 1.0))
+      ->group("Robustness");
 }
 
 // `policy` on `judging.airframes` airframes drawn around `nominal` as --randomize draws them;

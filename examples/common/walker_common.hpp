@@ -19,15 +19,19 @@
 
 namespace nasrl_examples {
 
+// The walker's flags, in the Walker group of --help.
 inline void add_walker_options(CLI::App& app, nasrl::env::bullet::WalkerConfig& walker) {
   app.add_option("--terrain-roughness", walker.terrain_roughness,
                  "walker terrain: 1 = BipedalWalker's, 0 = flat")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Walker");
   app.add_option("--physics-substeps", walker.physics_substeps,
                  "Bullet steps per 50 Hz control step")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Walker");
   app.add_option("--episode-steps", walker.max_episode_steps, "control steps per episode")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Walker");
 }
 
 // Per evaluation episode: 1 if it ended in a fall, and how far the hull got (m).

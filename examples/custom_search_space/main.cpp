@@ -17,6 +17,7 @@
 #include <string>
 #include <string_view>
 
+#include "../common/help_format.hpp"
 #include "../common/ppo_cli.hpp"
 #include "nasrl/arch/search_space.hpp"
 #include "nasrl/env/pendulum.hpp"
@@ -117,11 +118,17 @@ int main(int argc, char** argv) {
   Index width = 8, keep = 2;
   std::string out_dir = "out/custom_search_space";
   CLI::App app{"A user-defined DARTS op and op set (and a user-defined HyperPPO space)."};
+  nasrl_examples::use_help_format(app);
   app.add_option("--steps", steps, "PPO env steps of the supernet search on Pendulum")
-      ->capture_default_str();
-  app.add_option("--width", width, "features per cell state")->capture_default_str();
-  app.add_option("--keep", keep, "K, edges kept per node by δ(α)")->capture_default_str();
-  app.add_option("--out", out_dir, "output folder")->capture_default_str();
+      ->capture_default_str()
+      ->group("Run");
+  app.add_option("--width", width, "features per cell state")
+      ->capture_default_str()
+      ->group("DARTS");
+  app.add_option("--keep", keep, "K, edges kept per node by δ(α)")
+      ->capture_default_str()
+      ->group("DARTS");
+  app.add_option("--out", out_dir, "output folder")->capture_default_str()->group("Run");
   nasrl_examples::add_ppo_config_options(app, config);
   CLI11_PARSE(app, argc, argv);
 

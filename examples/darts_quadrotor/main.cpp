@@ -43,10 +43,12 @@ struct QuadrotorTask {
   rl::PpoConfig ppo_defaults() const { return {}; }  // the quadrotor's PPO settings
   void add_options(CLI::App& app) {
     app.add_option("--scenario", scenario, "static_goal, dynamic_goal, lissajous or bezier")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->group("Quadrotor");
     app.add_option("--train-episode-seconds", train_episode_seconds,
                    "length of training episodes (evaluation episodes stay 15 s)")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->group("Quadrotor");
   }
   void finish_options() {
     eval_env = env::bullet::QuadrotorConfig::only(env::bullet::parse_scenario(scenario));

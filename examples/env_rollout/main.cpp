@@ -18,6 +18,7 @@
 #include <iostream>
 #include <string>
 
+#include "../common/help_format.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/env/bullet/quadrotor.hpp"
 #include "nasrl/env/bullet/quadrotor_controller.hpp"
@@ -166,20 +167,27 @@ bool plot_quadrotor(const fs::path& out) {
 int main(int argc, char** argv) {
   Options options;
   CLI::App app{"Roll out one nasrl environment with a scripted or random policy"};
+  nasrl_examples::use_help_format(app);
   app.add_option("--env", options.env, "environment")
-      ->check(CLI::IsMember({"pendulum", "quadrotor"}));
+      ->check(CLI::IsMember({"pendulum", "quadrotor"}))
+      ->group("Run");
   app.add_option("--policy", options.policy, "policy")
-      ->check(CLI::IsMember({"scripted", "random"}));
+      ->check(CLI::IsMember({"scripted", "random"}))
+      ->group("Run");
   app.add_option("--scenario", options.scenario, "quadrotor scenario")
-      ->check(CLI::IsMember({"mix", "static_goal", "dynamic_goal", "lissajous", "bezier"}));
+      ->check(CLI::IsMember({"mix", "static_goal", "dynamic_goal", "lissajous", "bezier"}))
+      ->group("Quadrotor");
   app.add_option("--preset", options.preset, "quadrotor dynamics")
-      ->check(CLI::IsMember({"quadswarm", "cf2x"}));
-  app.add_option("--steps", options.steps, "control steps")->check(CLI::PositiveNumber);
-  app.add_option("--seed", options.seed, "episode seed");
+      ->check(CLI::IsMember({"quadswarm", "cf2x"}))
+      ->group("Quadrotor");
+  app.add_option("--steps", options.steps, "control steps")
+      ->check(CLI::PositiveNumber)
+      ->group("Run");
+  app.add_option("--seed", options.seed, "episode seed")->group("Run");
   app.add_flag("!--no-thrust-noise", options.thrust_noise,
-               "switch off the quadrotor's OU thrust noise");
-  app.add_option("--out", options.out, "output folder");
-  app.get_formatter()->column_width(30);
+               "switch off the quadrotor's OU thrust noise")
+      ->group("Quadrotor");
+  app.add_option("--out", options.out, "output folder")->group("Run");
   app.option_defaults()->always_capture_default();
   CLI11_PARSE(app, argc, argv);
 

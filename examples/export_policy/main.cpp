@@ -18,6 +18,7 @@
 #include <string>
 #include <type_traits>
 
+#include "../common/help_format.hpp"
 #include "../common/output_files.hpp"
 #include "../common/quad_robustness.hpp"
 #include "nasrl/deploy/c_header.hpp"
@@ -77,24 +78,34 @@ int main(int argc, char** argv) {
   CLI::App app{
       "Export a trained policy file as C headers (float and int8) and, for a quadrotor "
       "policy, judge it on randomised airframes first."};
+  nasrl_examples::use_help_format(app);
   app.add_option("policy", policy_path, "policy file (deploy::save_policy)")->required();
-  app.add_option("--out", out_dir, "output folder")->capture_default_str();
+  app.add_option("--out", out_dir, "output folder")->capture_default_str()->group("Run");
   app.add_option("--name", name, "C identifier prefix of the exported functions")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Export");
   app.add_option("--flash-budget", budgets.flash_budget_bytes, "bytes of flash the policy may use")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Export");
   app.add_option("--ram-budget", budgets.ram_budget_bytes, "bytes of RAM (stack) it may use")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Export");
   nasrl_examples::add_airframe_options(app, judging);
   app.add_option("--nominal-episodes", nominal_episodes, "episodes on the nominal airframe")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  app.add_option("--seed", judging.seed, "airframes and start states")->capture_default_str();
-  app.add_option("--threads", judging.threads, "environment threads")->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->group("Evaluation");
+  app.add_option("--seed", judging.seed, "airframes and start states")
+      ->capture_default_str()
+      ->group("Run");
+  app.add_option("--threads", judging.threads, "environment threads")
+      ->capture_default_str()
+      ->group("Run");
   bool goal_shift = false;
   app.add_flag("--goal-shift", goal_shift,
                "fly an 18-input policy with the integral of its position error shifting the goal "
-               "it sees (env::bullet::QuadrotorWithGoalShift; the firmware must do the same)");
+               "it sees (env::bullet::QuadrotorWithGoalShift; the firmware must do the same)")
+      ->group("Evaluation");
   CLI11_PARSE(app, argc, argv);
 
   try {

@@ -24,6 +24,7 @@
 #include <optional>
 
 #include "../common/communicator.hpp"
+#include "../common/help_format.hpp"
 #include "../common/ppo_cli.hpp"
 #include "../common/quad_robustness.hpp"
 #include "../common/stop_on_signal.hpp"
@@ -161,95 +162,127 @@ int main(int argc, char** argv) {
   CLI::App app{
       "HyperPPO on the Bullet quadrotor: train every architecture of the search space, "
       "evaluate all, pick the smallest good ones, export the 80 % policy."};
-  app.add_option("--steps", options.steps, "environment steps of training")->capture_default_str();
+  nasrl_examples::use_help_format(app);
+  app.add_option("--steps", options.steps, "environment steps of training")
+      ->capture_default_str()
+      ->group("Run");
   app.add_option("--scenario", options.scenario,
                  "static_goal, dynamic_goal, lissajous, bezier, or mix (all four)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Quadrotor");
   app.add_option("--judge-scenario", options.judge_scenario,
-                 "judge every policy on this scenario instead (training stays on --scenario)");
-  app.add_option("--out", options.out, "output folder")->capture_default_str();
-  app.add_option("--config", options.config_json, "PpoConfig JSON (flags below override it)");
-  app.add_option("--resume", options.resume, "continue from this checkpoint");
+                 "judge every policy on this scenario instead (training stays on --scenario)")
+      ->group("Evaluation");
+  app.add_option("--out", options.out, "output folder")->capture_default_str()->group("Run");
+  app.add_option("--config", options.config_json, "PpoConfig JSON (flags below override it)")
+      ->group("Run");
+  app.add_option("--resume", options.resume, "continue from this checkpoint")->group("Run");
   app.add_flag("--evaluate-only", options.evaluate_only,
                "no training: judge the --resume checkpoint's estimates (e.g. on another "
-               "--scenario) into --out");
+               "--scenario) into --out")
+      ->group("Run");
   app.add_option("--judge-archs", options.judge_archs,
                  "also judge these architectures of the space (e.g. 4 8 16) on the finalists' "
-                 "episodes, into results.json's judged_archs");
+                 "episodes, into results.json's judged_archs")
+      ->group("Evaluation");
   app.add_option("--export-arch", options.export_arch,
                  "with --resume: write the checkpoint's GHN estimate of this architecture (e.g. "
-                 "4 or 16-8) as policy.h, policy_int8.h and policy.ckpt in --out, nothing else");
+                 "4 or 16-8) as policy.h, policy_int8.h and policy.ckpt in --out, nothing else")
+      ->group("Export");
   app.add_option("--keep-checkpoints", options.keep_checkpoints,
                  "env steps (e.g. 12000000 50000000) at which the training also keeps "
-                 "checkpoint_<steps>.ckpt in --out");
+                 "checkpoint_<steps>.ckpt in --out")
+      ->group("Run");
   // Every PpoConfig field (--seed, --envs, --lr, --meta-batch, --kl-adaptive, ...); the search
   // writes its CSV log and checkpoint into --out.
   nasrl_examples::add_ppo_config_options(app, config);
   app.add_option("--seeds", options.seeds,
                  "seeds --seed, --seed + 1, ...: one folder each and a table over them")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Run");
   app.add_option("--eval-episodes", options.eval_episodes,
                  "episodes of every architecture (the first evaluation stage)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--stage-episodes", options.stage_episodes, "fresh episodes of each later stage")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--stage-keep", options.stage_keep,
                  "architectures per size class promoted into each later stage")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--classes-per-octave", options.classes_per_octave,
                  "size classes per doubling of the parameter count")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--hover-distance", options.hover_distance,
                  "export rule: mean distance to the goal over the last 5 s, at most [m]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Export");
   app.add_option("--max-crash-rate", options.max_crash_rate,
                  "export rule: share of crashed episodes, at most")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Export");
   app.add_option("--finetune-steps", options.finetune_steps,
                  "PPO env steps on each fine-tuned candidate, from the GHN's estimate (0: none)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Export");
   app.add_option("--finetune-archs", options.finetune_archs,
-                 "fine-tune these architectures (e.g. 8 16-8) instead, in this order");
+                 "fine-tune these architectures (e.g. 8 16-8) instead, in this order")
+      ->group("Export");
   app.add_option("--finetune-log-std", options.finetune_log_std,
                  "fine-tuning's exploration starts at the config's initial log-std (initial) or "
                  "at the one the search learned (search)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Export");
   app.add_option("--finetune-candidates", options.finetune_candidates,
                  "at most this many candidates smaller than the GHN's rule pick (one-hidden-layer "
                  "architectures, then the best finalist of each size class), until one meets the "
                  "export rule")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Export");
   app.add_option("--eval-envs", options.eval_envs, "environments of the evaluation")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--probe-archs", options.probe_archs,
                  "architectures evaluated during training for the learning curve (0 = none)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--probe-every", options.probe_every, "iterations between probe evaluations")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--train-episode-seconds", options.train_episode_seconds,
                  "length of training episodes (evaluation episodes stay 15 s)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Quadrotor");
   app.add_flag("--randomize", options.randomize,
                "train on a new randomised airframe per episode (mass, inertia, thrust, motors, "
-               "gyro bias, action latency) with QuadSwarm's sensor noise");
+               "gyro bias, action latency) with QuadSwarm's sensor noise")
+      ->group("Robustness");
   app.add_option("--airframes", options.airframes,
                  "judge the picks on this many randomised airframes (0: none)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Robustness");
   app.add_option("--airframe-episodes", options.airframe_episodes,
                  "episodes on each randomised airframe")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Robustness");
   app.add_flag("--goal-shift,!--no-goal-shift", options.goal_shift,
                "judge every policy with the error integral shifting the goal it sees "
                "(QuadrotorWithGoalShift), as a firmware must add it; training is unchanged")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Evaluation");
   app.add_option("--robust-distance", options.robust_distance,
                  "export rule: hover error on the worst airframe, at most [m] (0: not required)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Robustness");
   app.add_flag("--baseline", options.baseline,
                "Table I: the exported architecture also by PPO from scratch (fine-tuning steps, "
-               "and search + fine-tuning steps)");
+               "and search + fine-tuning steps)")
+      ->group("Evaluation");
   app.add_option("--baseline-hidden", options.baseline_hidden,
-                 "also PPO from scratch on these hidden widths (search + fine-tuning steps)");
+                 "also PPO from scratch on these hidden widths (search + fine-tuning steps)")
+      ->group("Evaluation");
   CLI11_PARSE(app, argc, argv);
 
   try {

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "../common/communicator.hpp"
+#include "../common/help_format.hpp"
 #include "../common/ppo_cli.hpp"
 #include "../common/stop_on_signal.hpp"
 #include "../common/walker_common.hpp"
@@ -44,23 +45,31 @@ int main(int argc, char** argv) {
   CLI::App app{
       "HyperPPO on the Bullet planar walker: train every architecture of the search space at "
       "once, evaluate them, pick the smallest good ones."};
-  app.add_option("--config", options.config_json, "PpoConfig JSON (flags override it)");
+  nasrl_examples::use_help_format(app);
+  app.add_option("--config", options.config_json, "PpoConfig JSON (flags override it)")
+      ->group("Run");
   app.add_option("--steps", options.steps, "environment steps (in all, a resumed run included)")
-      ->capture_default_str();
-  app.add_option("--out", options.out, "output folder")->capture_default_str();
-  app.add_option("--resume", options.resume, "continue from this checkpoint");
+      ->capture_default_str()
+      ->group("Run");
+  app.add_option("--out", options.out, "output folder")->capture_default_str()->group("Run");
+  app.add_option("--resume", options.resume, "continue from this checkpoint")->group("Run");
   app.add_option("--eval-episodes", options.eval_episodes, "evaluation episodes per architecture")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--eval-archs", options.eval_archs,
                  "architectures evaluated after training, spread over the space (0 = all)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--eval-envs", options.eval_envs, "environments of the evaluation")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--probe-archs", options.probe_archs,
                  "architectures evaluated during training for the probe curve (0 = none)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--probe-every", options.probe_every, "iterations between probe evaluations")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Search");
   nasrl_examples::add_walker_options(app, walker);
   nasrl_examples::add_ppo_config_options(app, config);
   CLI11_PARSE(app, argc, argv);

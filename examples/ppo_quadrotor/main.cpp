@@ -31,6 +31,7 @@
 #include "nasrl/rl/ppo.hpp"
 
 #include "../common/communicator.hpp"
+#include "../common/help_format.hpp"
 #include "../common/output_files.hpp"
 #include "../common/ppo_cli.hpp"
 #include "../common/quad_robustness.hpp"
@@ -133,32 +134,41 @@ int main(int argc, char** argv) {
   int max_action_latency = env::bullet::QuadrotorRandomization{}.max_action_latency;
   nasrl_examples::AirframeJudging judging;
   CLI::App app{"Regular PPO with a fixed MLP policy on the Bullet quadrotor."};
-  app.add_option("--config", config_json, "PpoConfig JSON (flags override it)");
-  app.add_option("--steps", steps, "environment steps")->capture_default_str();
+  nasrl_examples::use_help_format(app);
+  app.add_option("--config", config_json, "PpoConfig JSON (flags override it)")->group("Run");
+  app.add_option("--steps", steps, "environment steps")->capture_default_str()->group("Run");
   app.add_option("--scenario", scenario, "static_goal, dynamic_goal, lissajous, bezier or mix")
-      ->capture_default_str();
-  app.add_option("--out", out_dir, "output folder")->capture_default_str();
-  app.add_option("--resume", resume, "continue from this checkpoint");
+      ->capture_default_str()
+      ->group("Quadrotor");
+  app.add_option("--out", out_dir, "output folder")->capture_default_str()->group("Run");
+  app.add_option("--resume", resume, "continue from this checkpoint")->group("Run");
   std::string init_policy;
   app.add_option("--init-policy", init_policy,
                  "start from this policy file's weights and observation normaliser (its hidden "
                  "widths replace --policy-hidden), e.g. to fine-tune a policy on randomised "
                  "airframes")
-      ->excludes("--resume");
-  app.add_option("--eval-episodes", eval_episodes, "evaluation episodes")->capture_default_str();
+      ->excludes("--resume")
+      ->group("Run");
+  app.add_option("--eval-episodes", eval_episodes, "evaluation episodes")
+      ->capture_default_str()
+      ->group("Evaluation");
   app.add_option("--train-episode-seconds", train_episode_seconds,
                  "length of training episodes (evaluation episodes stay 15 s)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Quadrotor");
   app.add_flag("--randomize", randomize,
                "train on a new randomised airframe per episode (mass, inertia, thrust, motors, "
-               "gyro bias, action latency) with QuadSwarm's sensor noise");
+               "gyro bias, action latency) with QuadSwarm's sensor noise")
+      ->group("Robustness");
   app.add_option("--max-action-latency", max_action_latency,
                  "--randomize: action latency drawn from 0..this many control steps (judging "
                  "keeps the default range)")
       ->capture_default_str()
-      ->check(CLI::Range(0, env::bullet::max_action_latency));
+      ->check(CLI::Range(0, env::bullet::max_action_latency))
+      ->group("Robustness");
   app.add_flag("--error-integral", error_integral,
-               "the policy also observes the clipped integral of the position error (21 entries)");
+               "the policy also observes the clipped integral of the position error (21 entries)")
+      ->group("Quadrotor");
   nasrl_examples::add_airframe_options(app, judging);
   if (!nasrl_examples::load_config_flag(argc, argv, config, config_json, comm, "ppo_quadrotor"))
     return 1;

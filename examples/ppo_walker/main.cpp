@@ -22,6 +22,7 @@
 #include "nasrl/rl/ppo.hpp"
 
 #include "../common/communicator.hpp"
+#include "../common/help_format.hpp"
 #include "../common/ppo_cli.hpp"
 #include "../common/stop_on_signal.hpp"
 #include "../common/walker_common.hpp"
@@ -43,12 +44,16 @@ int main(int argc, char** argv) {
   if (!nasrl_examples::load_config_flag(argc, argv, config, config_json, comm, "ppo_walker"))
     return 1;
   CLI::App app{"Regular PPO with a fixed MLP policy on the Bullet planar walker."};
-  app.add_option("--config", config_json, "PpoConfig JSON (flags override it)");
+  nasrl_examples::use_help_format(app);
+  app.add_option("--config", config_json, "PpoConfig JSON (flags override it)")->group("Run");
   app.add_option("--steps", steps, "environment steps (in all, a resumed run included)")
-      ->capture_default_str();
-  app.add_option("--out", out_dir, "output folder")->capture_default_str();
-  app.add_option("--resume", resume, "continue from this checkpoint");
-  app.add_option("--eval-episodes", eval_episodes, "evaluation episodes")->capture_default_str();
+      ->capture_default_str()
+      ->group("Run");
+  app.add_option("--out", out_dir, "output folder")->capture_default_str()->group("Run");
+  app.add_option("--resume", resume, "continue from this checkpoint")->group("Run");
+  app.add_option("--eval-episodes", eval_episodes, "evaluation episodes")
+      ->capture_default_str()
+      ->group("Evaluation");
   nasrl_examples::add_walker_options(app, walker);
   nasrl_examples::add_ppo_config_options(app, config);
   CLI11_PARSE(app, argc, argv);

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/help_format.hpp"
 #include "../common/output_files.hpp"
 #include "../common/ppo_cli.hpp"
 #include "../common/seed_stats.hpp"
@@ -523,24 +524,35 @@ int main(int argc, char** argv) {
   bool summary_only = false;
   StudyOptions study;
   CLI::App app{"Seed 003's sparse-policy study on the Bullet walker (8 architectures x seeds)."};
-  app.add_option("--steps", steps, "environment steps per run")->capture_default_str();
+  nasrl_examples::use_help_format(app);
+  app.add_option("--steps", steps, "environment steps per run")
+      ->capture_default_str()
+      ->group("Run");
   app.add_option("--archs", archs,
                  "architectures: dense l1 sparse50 sparse70 tree2 tree43 softmax remoid")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Sparse policies");
   app.add_option("--seeds", seeds, "seeds, one run per architecture and seed (each run's --seed)")
-      ->capture_default_str();
-  app.add_option("--out", out_dir, "study folder")->capture_default_str();
-  app.add_flag("--summary-only", summary_only, "only rebuild the table and plots from the runs");
+      ->capture_default_str()
+      ->group("Run");
+  app.add_option("--out", out_dir, "study folder")->capture_default_str()->group("Run");
+  app.add_flag("--summary-only", summary_only, "only rebuild the table and plots from the runs")
+      ->group("Run");
   app.add_option("--l1-lambda", study.l1_lambda, "L1 coefficient (added once per minibatch)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Sparse policies");
   app.add_option("--softmax-k", study.softmax_k, "softmax attention: expected inputs k")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Sparse policies");
   app.add_option("--softmax-temperature", study.softmax_temperature, "softmax attention: tau")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Sparse policies");
   app.add_option("--remoid-slope", study.remoid_slope, "remoid attention: slope a")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Sparse policies");
   app.add_option("--eval-episodes", study.eval_episodes, "evaluation episodes per run")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group("Evaluation");
   nasrl_examples::add_ppo_config_options(app, config);
   CLI11_PARSE(app, argc, argv);
 
