@@ -208,6 +208,55 @@ void BM_HyperPpoQuadrotor(benchmark::State& state) {
 BENCHMARK_TEMPLATE(BM_HyperPpoQuadrotor, 128)->Apply(quadrotor_args);
 BENCHMARK_TEMPLATE(BM_HyperPpoQuadrotor, 64)->Apply(quadrotor_args);
 BENCHMARK_TEMPLATE(BM_HyperPpoQuadrotor, 32)->Apply(quadrotor_args);
+
+// The main job's training loop as hyperppo_quadrotor runs it at its defaults: the 32-feature GHN,
+// the KL-adaptive learning rate, 2 s training episodes, and every 40 iterations the probe curve's
+// evaluation (8 architectures spread over the space, one 15 s episode each, 256 environments).
+// scenario:0 is the default static goal, scenario:1 the flagship's mix (scripts/flagship).
+// After 150 untimed iterations (the steady state), 80 timed ones: two probe evaluations.
+void BM_MainJobTraining(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const bool mix = state.range(1) == 1;
+  static const auto space = arch::SearchSpace::mlp();
+  rl::PpoConfig config = quadrotor_config(threads);
+  config.kl_adaptive = true;
+  auto quad = mix ? env::bullet::QuadrotorConfig{}
+                  : env::bullet::QuadrotorConfig::only(env::bullet::Scenario::static_goal);
+  const auto judged = quad;
+  quad.episode_seconds = 2.0;
+  env::VecEnv<Quad> envs(config.num_envs, 1, threads, quad);
+  env::VecEnv<Quad> probe_envs(256, 2, threads, judged);
+  std::vector<std::size_t> probe;
+  for (std::size_t k = 0; k < 8; ++k) probe.push_back(k * (space.size() - 1) / 7);
+  using HyperPpo = rl::HyperPpo<Quad, 4, float, ghn::GhnConfig{.decoder_features = 32}>;
+  const long iteration = config.samples_per_iteration();
+  long steps = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    HyperPpo trainer(config, space, envs, core::Rng{1});
+    trainer.train(150 * iteration);
+    state.ResumeTiming();
+    trainer.train(trainer.env_steps() + 80 * iteration, [&](const rl::IterationStats& stats) {
+      if (stats.iteration % 40 != 0) return;
+      eval::EvalOptions options;
+      options.episodes = 1;
+      benchmark::DoNotOptimize(eval::evaluate_all(
+          [&](std::size_t i) { return trainer.ghn().estimate(space.at(probe[i])); }, probe.size(),
+          probe_envs, trainer.obs_norm(), options));
+    });
+    steps += 80 * iteration;
+  }
+  state.counters["env_steps/s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  state.counters["s_per_1M_steps"] = benchmark::Counter(
+      static_cast<double>(steps) / 1e6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_MainJobTraining)
+    ->ArgNames({"threads", "scenario"})
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 }  // namespace
 
 BENCHMARK_MAIN();

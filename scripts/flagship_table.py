@@ -36,11 +36,11 @@ def judgements(seed_folder):
     return found
 
 
-def cell(values):
-    """'mean' for one value, 'mean ± std' for more; distances in m, crashes in %."""
+def cell(values, digits):
+    """'mean' for one value, 'mean ± std' for more."""
     if len(values) == 1:
-        return f"{values[0]:.3f}"
-    return f"{statistics.mean(values):.3f} ± {statistics.stdev(values):.3f}"
+        return f"{values[0]:.{digits}f}"
+    return f"{statistics.mean(values):.{digits}f} ± {statistics.stdev(values):.{digits}f}"
 
 
 def table(per_seed, budget):
@@ -49,10 +49,10 @@ def table(per_seed, budget):
     if not seeds:
         return ""
     names = list(rows_of(seeds[0][1][budget][SCENARIOS[0]]))
-    head = "| row | params | " + " | ".join(f"{s} dist [m] | {s} crash %" for s in SCENARIOS) + " |"
+    head = "| row | architecture (params), per scenario | " + " | ".join(f"{s} dist [m] | {s} crash %" for s in SCENARIOS) + " |"
     lines = [head, "|" + "---|" * (2 + 2 * len(SCENARIOS))]
     for name in names:
-        params = set()
+        picked = []  # the architecture each scenario's pick is, in scenario order
         cells = []
         for scenario in SCENARIOS:
             dist, crash = [], []
@@ -60,11 +60,13 @@ def table(per_seed, budget):
                 row = rows_of(judged[budget][scenario]).get(name)
                 if row is None:
                     continue
-                params.add(f"{row['arch']} ({row['params']})" if name.startswith(("best", "80")) else str(row["params"]))
+                label = f"{row['arch']} ({row['params']})"
+                if label not in picked:
+                    picked.append(label)
                 dist.append(row["distance_last_5s"])
                 crash.append(100 * row["crash"])
-            cells += [cell(dist) if dist else "-", cell(crash) if crash else "-"]
-        lines.append(f"| {name} | {', '.join(sorted(params))} | " + " | ".join(cells) + " |")
+            cells += [cell(dist, 3) if dist else "-", cell(crash, 0) if crash else "-"]
+        lines.append(f"| {name} | {' / '.join(picked)} | " + " | ".join(cells) + " |")
     episodes = seeds[0][1][budget][SCENARIOS[0]]["scripted"]["episodes"]
     label = f"seed {seeds[0][0]}, one draw" if len(seeds) == 1 else \
         f"{len(seeds)} seeds ({', '.join(str(s[0]) for s in seeds)}), mean ± std"

@@ -67,6 +67,9 @@ foreach(dir IN LISTS nasrl_test_dirs)
   endif()
 endforeach()
 
+# The README's tour and the guides' programs (tests/docs).
+add_subdirectory(docs)
+
 # One executable per fuzz target (libFuzzer with NASRL_FUZZ=ON, else a replay of the corpus).
 option(NASRL_FUZZ "Build the fuzz targets with libFuzzer (clang) instead of as corpus replays" OFF)
 add_subdirectory(fuzz)

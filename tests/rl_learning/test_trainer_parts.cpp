@@ -73,3 +73,19 @@ TEST_CASE("Ppo trains any layer as its policy, as a hand-built FixedActor traine
   REQUIRE(ppo.actor().description() == "8");
   REQUIRE(ppo.iteration() == 3);
 }
+
+TEST_CASE("PPO gives bitwise the same parameters with 1, 2 and 3 threads", "[trainer]") {
+  // The policy and the critic act, and learn, as two tasks on the pool: which thread runs which
+  // must not change a bit.
+  auto run = [](int threads) {
+    rl::PpoConfig config = test_config(4, 32, 2);
+    config.env_threads = threads;
+    env::VecEnv<env::Pendulum> envs(config.num_envs, 5, threads);
+    rl::Ppo<env::Pendulum> ppo(config, envs, core::Rng{8});
+    ppo.train(3 * config.samples_per_iteration());
+    return parameters_of(ppo);
+  };
+  const auto one = run(1);
+  REQUIRE(one == run(2));
+  REQUIRE(one == run(3));
+}

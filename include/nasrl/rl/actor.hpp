@@ -33,6 +33,7 @@ class FixedActor {
   using PolicyType = Policy;
   static constexpr bool per_architecture_std = false;  // may use VSD
   static constexpr int critic_feature_dim = 0;
+  static constexpr bool shares_gradients = false;  // accumulate() has nothing to do
 
   // A ReLU MLP with the PPO convention: orthogonal init with gain sqrt(2), 0.01 for the mean.
   FixedActor(Index obs_dim, const std::vector<Index>& hidden, Index act_dim,

@@ -38,6 +38,15 @@ concept FactorsGradients = requires(Actor& actor, const Actor& const_actor,
   { const_actor.values_gathered() } -> std::convertible_to<std::size_t>;
 };
 
+// Actors whose policies' gradients flow into shared parameters that accumulate() computes
+// (GhnActor: the GHN). An actor says it has none with `static constexpr bool shares_gradients =
+// false` (FixedActor); without the member it is assumed to have them.
+template <class Actor>
+concept SharesGradients = !requires {
+  Actor::shares_gradients;
+}
+|| Actor::shares_gradients;
+
 template <class State>
 class PpoUpdate {
   using Scalar = typename State::ScalarType;
@@ -83,18 +92,32 @@ class PpoUpdate {
         // policy backward passes are independent and run in parallel; the GHN backward (shared
         // gradients, its decoder pass on the pool) runs with the critic as one more task.
         if (updates > 0) s.actor.refresh(s.pool);
-        s.pool.parallel_for(s.groups, [&](std::size_t m) { policy_loss_of(s, m, loss_config); });
+        double value_loss = 0;
+        const auto critic_step = [&] {
+          mb_values_ = s.critic.forward(rollout.mb_inputs);
+          value_loss =
+              ppo_value_loss(loss_config, mb_values_, rollout.mb_old_values, rollout.mb_returns,
+                             static_cast<double>(rollout.minibatch_size()), d_values_);
+          s.critic.backward(d_values_);
+        };
+        // An actor without shared gradients has nothing to accumulate: the critic is one more
+        // task beside the policies. Otherwise it runs beside the actor's accumulation.
+        constexpr bool critic_beside_policies = !SharesGradients<Actor>;
+        s.pool.parallel_for(s.groups + (critic_beside_policies ? 1 : 0), [&](std::size_t m) {
+          if (m == s.groups)
+            critic_step();
+          else
+            policy_loss_of(s, m, loss_config);
+        });
         for (std::size_t m = 0; m < s.groups; ++m) {
           minibatch += group_[m].stats;
           s.log_std.of(s.actor.architecture_id(m)).grad += group_[m].d_log_std;
         }
-        s.actor.accumulate(s.pool, [&] {
-          mb_values_ = s.critic.forward(rollout.mb_inputs);
-          minibatch.value_loss =
-              ppo_value_loss(loss_config, mb_values_, rollout.mb_old_values, rollout.mb_returns,
-                             static_cast<double>(rollout.minibatch_size()), d_values_);
-          s.critic.backward(d_values_);
-        });
+        if constexpr (critic_beside_policies)
+          s.actor.accumulate(s.pool, [] {});
+        else
+          s.actor.accumulate(s.pool, critic_step);
+        minibatch.value_loss = value_loss;
         if (s.distributed()) average_over_ranks(s, minibatch);
         const double norm =
             clipper_.clip(s.pool, s.config.max_grad_norm, s.actor, s.critic, s.log_std);

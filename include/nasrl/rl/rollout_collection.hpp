@@ -67,15 +67,21 @@ class RolloutCollection {
       std::copy_n(step_inputs_.data(), step_inputs_.size(), rollout.inputs.col(offset).data());
       for (Index k = 0; k < noise_.size(); ++k)
         noise_.data()[k] = static_cast<Scalar>(s.rng.normal());
-      for (std::size_t m = 0; m < s.groups; ++m) {
+      // Each architecture's policy acts on its own environments' columns with its own buffers,
+      // and the critic values every column: independent tasks on the pool, each computing what
+      // it computes alone, so the rollout is the same for every thread count.
+      s.pool.parallel_for(s.groups + 1, [&](std::size_t m) {
+        if (m == s.groups) {
+          const auto& values = s.critic.forward(step_inputs_);
+          for (Index i = 0; i < s.envs_count; ++i)
+            rollout.values(t, i) = static_cast<double>(values(0, i));
+          return;
+        }
         const Index begin = static_cast<Index>(m) * rollout.envs_per_group();
         const auto& mean = s.actor.policy(m).forward(
             step_inputs_.topRows(obs_dim).middleCols(begin, rollout.envs_per_group()));
         sample_actions(s, mean, s.log_std.of(s.actor.architecture_id(m)).value, t, begin);
-      }
-      const auto& values = s.critic.forward(step_inputs_);
-      for (Index i = 0; i < s.envs_count; ++i)
-        rollout.values(t, i) = static_cast<double>(values(0, i));
+      });
       s.envs.step(rollout.actions.middleCols(offset, s.envs_count));
       record_step(s, t);
       s.current_obs = s.envs.observations();
