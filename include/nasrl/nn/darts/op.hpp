@@ -207,10 +207,10 @@ class TanhOp : public detail::ActivationOpBase<S, nn::Tanh, TanhOp<S>> {
 };
 
 namespace detail {
+// Two op templates are the same op when they make the same type: an alias template (the names
+// before 0.2.0 below) is another template to clang, but the same op.
 template <template <class> class A, template <class> class B>
-struct SameTemplate : std::false_type {};
-template <template <class> class A>
-struct SameTemplate<A, A> : std::true_type {};
+inline constexpr bool same_op = std::is_same_v<A<double>, B<double>>;
 }  // namespace detail
 
 // A compile-time list of op templates, in the order of the α entries of every edge.
@@ -219,7 +219,7 @@ struct OpSet {
   static constexpr std::size_t size = sizeof...(Ops);
 
   template <template <class> class O>
-  static constexpr bool contains = (detail::SameTemplate<O, Ops>::value || ...);
+  static constexpr bool contains = (detail::same_op<O, Ops> || ...);
 
   static_assert(contains<ZeroOp> && contains<SkipOp>,
                 "OpSet: every op set must contain ZeroOp and SkipOp (seed 001 §2)");
@@ -229,7 +229,7 @@ struct OpSet {
   template <template <class> class O>
   static constexpr std::size_t index_of = [] {
     std::size_t index = 0;
-    const bool found = ((detail::SameTemplate<O, Ops>::value ? true : (++index, false)) || ...);
+    const bool found = ((detail::same_op<O, Ops> ? true : (++index, false)) || ...);
     return found ? index : size;
   }();
 
