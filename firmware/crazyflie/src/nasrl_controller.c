@@ -6,7 +6,6 @@
  * setpoint on all three axes (no take-off yet, a landing's end, the supervisor's null setpoint)
  * the motors stop and the integral restarts at zero, as the simulator's reset does. */
 #include <stdbool.h>
-#include <stdint.h>
 
 #include "controller.h"
 #include "stabilizer_types.h"
