@@ -178,8 +178,8 @@ int main(int argc, char** argv) {
       ->group("Run");
   app.add_option("--resume", options.resume, "continue from this checkpoint")->group("Run");
   app.add_flag("--evaluate-only", options.evaluate_only,
-               "no training: judge the --resume checkpoint's estimates (e.g. on another "
-               "--scenario) into --out")
+               "no training: judge the --resume checkpoint's estimates (e.g. with --judge-"
+               "scenario) into --out")
       ->group("Run");
   app.add_option("--judge-archs", options.judge_archs,
                  "also judge these architectures of the space (e.g. 4 8 16) on the finalists' "
