@@ -62,16 +62,20 @@ bool hovers(const eval::ArchitectureResult& row, const Options& options) {
 }
 
 void validate(const Options& o) {
+  // An Error from a value's own parser, rethrown naming the flag that gave the value.
+  const auto naming_flag = [](const char* flag, auto&& check) {
+    try {
+      check();
+    } catch (const Error& error) {
+      core::fail(flag, ": ", error.what());
+    }
+  };
   const auto positive = [](double value, const char* flag, const char* expected) {
     core::require(std::isfinite(value) && value > 0, flag, " ", value, ", expected ", expected);
   };
   core::require(o.steps > 0, "--steps ", o.steps, ", expected > 0");
   quad_config(o.scenario);
-  try {
-    quad_config(o.judged_scenario());
-  } catch (const Error& error) {
-    core::fail("--judge-scenario: ", error.what());
-  }
+  naming_flag("--judge-scenario", [&] { quad_config(o.judged_scenario()); });
   core::require(o.seeds >= 1, "--seeds ", o.seeds, ", expected >= 1");
   core::require(o.eval_episodes >= 1, "--eval-episodes ", o.eval_episodes, ", expected >= 1");
   core::require(o.stage_episodes.size() == o.stage_keep.size(), "--stage-episodes has ",
@@ -87,13 +91,8 @@ void validate(const Options& o) {
                 ", expected >= 1");
   core::require(o.finetune_log_std == "initial" || o.finetune_log_std == "search",
                 "--finetune-log-std '", o.finetune_log_std, "', expected initial or search");
-  for (const auto& text : o.finetune_archs) {
-    try {
-      arch::Architecture::parse(text);
-    } catch (const Error& error) {
-      core::fail("--finetune-archs: ", error.what());
-    }
-  }
+  for (const auto& text : o.finetune_archs)
+    naming_flag("--finetune-archs", [&] { arch::Architecture::parse(text); });
   positive(o.train_episode_seconds, "--train-episode-seconds", "a duration > 0");
   core::require(o.airframes >= 0, "--airframes ", o.airframes, ", expected >= 0 (0: none)");
   core::require(o.airframe_episodes >= 1, "--airframe-episodes ", o.airframe_episodes,
@@ -109,16 +108,14 @@ void validate(const Options& o) {
                 "--evaluate-only without --resume, expected the checkpoint to judge");
   core::require(o.export_arch.empty() || !o.resume.empty(), "--export-arch ", o.export_arch,
                 " without --resume, expected the checkpoint whose GHN estimates it");
-  if (!o.export_arch.empty()) try {
-      arch::Architecture::parse(o.export_arch);
-    } catch (const Error& error) {
-      core::fail("--export-arch: ", error.what());
-    }
-  for (const auto& text : o.judge_archs) try {
-      static_cast<void>(arch::SearchSpace::mlp().index_of(arch::Architecture::parse(text)));
-    } catch (const Error& error) {
-      core::fail("--judge-archs: ", error.what());
-    }
+  if (!o.export_arch.empty())
+    naming_flag("--export-arch", [&] { arch::Architecture::parse(o.export_arch); });
+  if (!o.judge_archs.empty()) {
+    const auto space = arch::SearchSpace::mlp();
+    for (const auto& text : o.judge_archs)
+      naming_flag("--judge-archs",
+                  [&] { static_cast<void>(space.index_of(arch::Architecture::parse(text))); });
+  }
   for (long at : o.keep_checkpoints)
     core::require(at > 0, "--keep-checkpoints ", at, ", expected env steps > 0");
   core::require(o.seeds == 1 || o.resume.empty(), "--resume with --seeds ", o.seeds,
