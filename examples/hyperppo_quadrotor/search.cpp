@@ -95,11 +95,11 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
 
   if (!options.export_arch.empty()) {  // the seed's "one inference step" for any architecture
     const auto policy = trainer.ghn().estimate(arch::Architecture::parse(options.export_arch));
+    if (!root) return {};
     const auto files = export_policy_files(policy, trainer.obs_norm(), out);
-    if (root)
-      std::printf("exported the GHN estimate of %s at %ld env steps to %s: %zu bytes of flash\n",
-                  options.export_arch.c_str(), trainer.env_steps(), (out / "policy.h").c_str(),
-                  files.float_header.flash_bytes);
+    std::printf("exported the GHN estimate of %s at %ld env steps to %s: %zu bytes of flash\n",
+                options.export_arch.c_str(), trainer.env_steps(), (out / "policy.h").c_str(),
+                files.float_header.flash_bytes);
     return {};
   }
 
@@ -153,6 +153,17 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   const eval::StagedResult evaluation =
       eval::staged_evaluation(evaluate_subset, space.size(), staged);
   const double eval_seconds = seconds_since(eval_start);
+  // Named architectures (--judge-archs), as the GHN estimates them, on the finalists' episodes
+  // (the last stage's start states); every rank takes part, as in the stages.
+  eval::EvalOptions last_stage;
+  last_stage.episodes = staged.stages.back().episodes;
+  last_stage.seed = eval::stage_seed(staged.seed, staged.stages.size() - 1);
+  std::vector<std::size_t> named;
+  for (const auto& text : options.judge_archs)
+    named.push_back(space.index_of(arch::Architecture::parse(text)));
+  const eval::ResultTable named_rows =
+      named.empty() ? eval::ResultTable{}
+                    : evaluate_subset(named, last_stage.episodes, last_stage.seed);
   if (!root) return {};  // rank 0 alone fine-tunes, exports and writes the results
   const eval::ResultTable& finalists = evaluation.finalists();
   eval::write_csv(evaluation.latest, out / "architectures.csv");
@@ -169,20 +180,10 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   print_row("max", picks.max);
   for (int p : percents) print_row(std::to_string(p) + " % (min-max)", picks.at(p));
   print_row("80 % (raw ratio)", raw_picks.at(80));
-  // The non-learned reference on the finalists' episodes (the last stage's start states).
-  eval::EvalOptions last_stage;
-  last_stage.episodes = staged.stages.back().episodes;
-  last_stage.seed = eval::stage_seed(staged.seed, staged.stages.size() - 1);
+  // The non-learned reference on the finalists' episodes.
   const eval::ArchitectureResult scripted =
       scripted_reference(quad, last_stage, options.eval_envs, config.env_threads);
   print_row("scripted HoverController", scripted);
-  // Named architectures (--judge-archs), as the GHN estimates them, on the same episodes.
-  std::vector<std::size_t> named;
-  for (const auto& text : options.judge_archs)
-    named.push_back(space.index_of(arch::Architecture::parse(text)));
-  const eval::ResultTable named_rows =
-      named.empty() ? eval::ResultTable{}
-                    : evaluate_subset(named, last_stage.episodes, last_stage.seed);
   for (const auto& row : named_rows) print_row("judged " + row.arch, row);
 
   // Robustness: a policy on randomised airframes (the same ones for every policy of this seed).
