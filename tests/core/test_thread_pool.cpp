@@ -63,6 +63,32 @@ TEST_CASE("a flushing pool runs every task with subnormals as zero, then restore
   for (float p : products) REQUIRE(p > 0.0f);
 }
 
+TEST_CASE("KeepDenormals restores gradual underflow on a flushing pool's threads, for its scope",
+          "[thread_pool]") {
+  bool supported = false;
+  {
+    const nasrl::core::FlushDenormals flush;
+    supported = nasrl::core::FlushDenormals::active();
+  }
+  if (!supported) return;
+  ThreadPool pool(2, nasrl::core::Denormals::flush);
+  std::vector<float> kept(8, 0.0f), flushed(8, -1.0f);
+  pool.parallel_for(kept.size(), [&](std::size_t i) {
+    {
+      const nasrl::core::KeepDenormals keep;
+      kept[i] = tiny_product();
+    }
+    flushed[i] = tiny_product();  // the pool's mode again after the scope
+  });
+  for (float p : kept) REQUIRE(p > 0.0f);
+  for (float p : flushed) REQUIRE(p == 0.0f);
+  {
+    const nasrl::core::KeepDenormals keep;  // on a thread that keeps them already: no change
+    REQUIRE(tiny_product() > 0.0f);
+  }
+  REQUIRE(tiny_product() > 0.0f);
+}
+
 TEST_CASE("parallel_chunks covers every index once, in chunks of at least min_chunk",
           "[thread_pool]") {
   for (int threads : {1, 2, 3}) {

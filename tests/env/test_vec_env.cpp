@@ -22,8 +22,9 @@ struct Rollout {
 };
 
 // Every step on the pool (Pendulum steps are small enough that the grain would keep them on
-// the calling thread), so that the threads' sharing of the envs is what is tested.
-Rollout rollout(Index n, int threads, int steps) {
+// the calling thread), so that the threads' sharing of the envs is what is tested. With
+// `borrowed`, the steps run on that pool instead of the VecEnv's own.
+Rollout rollout(Index n, int threads, int steps, core::ThreadPool* borrowed = nullptr) {
   VecEnv<Pendulum> envs(n, 2024, threads);
   envs.set_serial_below(0);
   core::Rng policy(7);
@@ -32,7 +33,10 @@ Rollout rollout(Index n, int threads, int steps) {
   Matrix<float, 1, Dynamic> actions(1, n);
   for (int t = 0; t < steps; ++t) {
     for (Index i = 0; i < n; ++i) actions(0, i) = static_cast<float>(policy.uniform(-1.5, 1.5));
-    envs.step(actions);
+    if (borrowed != nullptr)
+      envs.step(actions, *borrowed);
+    else
+      envs.step(actions);
     r.observations.push_back(envs.observations());
     r.final_observations.push_back(envs.final_observations());
     r.rewards.push_back(envs.rewards());
@@ -65,6 +69,60 @@ TEST_CASE("VecEnv gives identical rollouts for 1, 2 and 3 threads", "[env][vec_e
       REQUIRE(many.episodes[k].env_index == one.episodes[k].env_index);
       REQUIRE(many.episodes[k].episode_return == one.episodes[k].episode_return);
     }
+  }
+}
+
+TEST_CASE("VecEnv stepped on a borrowed pool gives the rollout of its own threads",
+          "[env][vec_env]") {
+  const Index n = 7;
+  const int steps = 450;
+  const Rollout own = rollout(n, 2, steps);
+  for (int threads : {1, 2, 3}) {
+    core::ThreadPool trainer_pool(threads, core::Denormals::flush);
+    const Rollout borrowed = rollout(n, 1, steps, &trainer_pool);
+    REQUIRE(borrowed.observations == own.observations);
+    REQUIRE(borrowed.rewards == own.rewards);
+    REQUIRE(borrowed.truncated == own.truncated);
+    REQUIRE(borrowed.episodes.size() == own.episodes.size());
+  }
+}
+
+namespace {
+// Its reward is a subnormal product: zero wherever the physics would run flushed.
+class UnderflowEnv {
+ public:
+  static constexpr int obs_dim = 1;
+  static constexpr int act_dim = 1;
+  using Observation = Vector<double, 1>;
+  using Action = Vector<double, 1>;
+  struct Info {};
+  struct Config {};
+  explicit UnderflowEnv(const Config&) {}
+  Observation reset(std::uint64_t) { return Observation::Zero(); }
+  env::Step<1, Info> step(const Action&) {
+    volatile double a = 1e-300;
+    volatile double b = 1e-20;
+    env::Step<1, Info> result;
+    result.observation = Observation::Zero();
+    result.reward = a * b;
+    return result;
+  }
+  [[nodiscard]] int max_episode_steps() const { return 10; }
+};
+}  // namespace
+
+TEST_CASE("VecEnv steps with gradual underflow on a flushing pool's threads too",
+          "[env][vec_env]") {
+  VecEnv<UnderflowEnv> envs(6, 1, 1);
+  envs.set_serial_below(0);
+  envs.reset();
+  const Matrix<double, 1, Dynamic> actions = Matrix<double, 1, Dynamic>::Zero(1, 6);
+  envs.step(actions);
+  REQUIRE((envs.rewards().array() > 0.0).all());
+  for (int threads : {1, 2}) {
+    core::ThreadPool flushing(threads, core::Denormals::flush);
+    envs.step(actions, flushing);
+    REQUIRE((envs.rewards().array() > 0.0).all());
   }
 }
 

@@ -4,6 +4,8 @@
 // the previous mode is restored after. Arithmetic on subnormal numbers takes a microcode path on
 // x86 that is ~100x slower: Adam moments decaying geometrically under zero gradients, and squares
 // of tiny gradients, reach that range. TensorFlow's op threads run in the same mode.
+// KeepDenormals is the opposite (IEEE gradual underflow while it lives), for work that must give
+// the same results on a flushing pool's threads as on any other thread (the envs' physics).
 
 #include <cstdint>
 
@@ -14,19 +16,9 @@
 
 namespace nasrl::core {
 
-class FlushDenormals {
- public:
-  FlushDenormals() : saved_(read()) { write(saved_ | flush_bits); }
-  ~FlushDenormals() { write(saved_); }
-  FlushDenormals(const FlushDenormals&) = delete;
-  FlushDenormals& operator=(const FlushDenormals&) = delete;
+namespace detail {
 
-  // Whether the calling thread flushes now (false where the platform has no such mode).
-  [[nodiscard]] static bool active() {
-    return flush_bits != 0 && (read() & flush_bits) == flush_bits;
-  }
-
- private:
+struct FloatingPointMode {
 #if defined(NASRL_DENORMALS_X86)
   static constexpr std::uint64_t flush_bits = 0x8040;  // FTZ (bit 15) | DAZ (bit 6)
   static std::uint64_t read() {
@@ -52,7 +44,41 @@ class FlushDenormals {
   }
   static void write(std::uint64_t) {}
 #endif
-  std::uint64_t saved_;
 };
+
+// Sets or clears the flush bits while it lives (writes the control register only when that
+// changes it: a write costs more than a read).
+template <bool Flush>
+class DenormalModeGuard {
+ public:
+  DenormalModeGuard() : saved_(FloatingPointMode::read()) {
+    using M = FloatingPointMode;
+    const std::uint64_t wanted = Flush ? (saved_ | M::flush_bits) : (saved_ & ~M::flush_bits);
+    changed_ = wanted != saved_;
+    if (changed_) M::write(wanted);
+  }
+  ~DenormalModeGuard() {
+    if (changed_) FloatingPointMode::write(saved_);
+  }
+  DenormalModeGuard(const DenormalModeGuard&) = delete;
+  DenormalModeGuard& operator=(const DenormalModeGuard&) = delete;
+
+ private:
+  std::uint64_t saved_;
+  bool changed_ = false;
+};
+
+}  // namespace detail
+
+class FlushDenormals : public detail::DenormalModeGuard<true> {
+ public:
+  // Whether the calling thread flushes now (false where the platform has no such mode).
+  [[nodiscard]] static bool active() {
+    using M = detail::FloatingPointMode;
+    return M::flush_bits != 0 && (M::read() & M::flush_bits) == M::flush_bits;
+  }
+};
+
+class KeepDenormals : public detail::DenormalModeGuard<false> {};
 
 }  // namespace nasrl::core

@@ -5,9 +5,10 @@
 // Determinism: env i draws the seed of each new episode from its own stream
 // core::Rng(seed).split(i), and every env is stepped by exactly one thread per step, so results
 // are bitwise identical for any thread count. The envs are stepped by a core::ThreadPool of T
-// threads (created once in the constructor): each thread claims chunks of its own segment of n/T
-// envs first (so an env stays on one core's cache) and then of the others', so a thread that the
-// OS delays (a shared machine) leaves its share to the others instead of stalling the step.
+// threads (created once in the constructor), or by a pool the caller lends to step() (a trainer's,
+// whose threads then serve both): each thread claims chunks of its own segment of n/T envs first
+// (so an env stays on one core's cache) and then of the others', so a thread that the OS delays
+// (a shared machine) leaves its share to the others instead of stalling the step.
 //
 // Grain: a step whose work is too small to share (64 Pendulums: handing chunks to another core
 // costs about as much as stepping them, benchmarks/README "env") runs on the calling thread alone.
@@ -36,6 +37,7 @@
 #include <Eigen/Core>
 
 #include "nasrl/core/checkpoint.hpp"
+#include "nasrl/core/denormals.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/core/thread_pool.hpp"
@@ -112,7 +114,7 @@ class VecEnv {
 
   // Starts a new episode in every environment; returns the first observations (obs_dim x n).
   const Observations& reset() {
-    run(Job::reset);
+    run(Job::reset, *pool_);
     std::fill(episode_return_.begin(), episode_return_.end(), 0.0);
     std::fill(episode_length_.begin(), episode_length_.end(), 0);
     std::fill(terminated_.begin(), terminated_.end(), 0);
@@ -129,7 +131,16 @@ class VecEnv {
   // others have stepped and some not, so call reset() before stepping again.
   template <class Derived>
   void step(const Eigen::MatrixBase<Derived>& actions) {
-    step_where(actions, nullptr);
+    step_where(actions, nullptr, *pool_);
+  }
+
+  // step() on `pool`'s threads instead of this VecEnv's own: a trainer steps its environments on
+  // the pool that runs its learning, so that two pools' threads do not compete for the cores.
+  // The physics runs with gradual underflow whichever pool's threads run it (KeepDenormals), so
+  // the results are those of step().
+  template <class Derived>
+  void step(const Eigen::MatrixBase<Derived>& actions, core::ThreadPool& pool) {
+    step_where(actions, nullptr, pool);
   }
 
   // step() of the environments i with active[i] != 0 alone (n entries): the others neither move
@@ -140,7 +151,7 @@ class VecEnv {
   void step(const Eigen::MatrixBase<Derived>& actions, std::span<const char> active) {
     core::require(static_cast<Index>(active.size()) == size(), "VecEnv::step: ", active.size(),
                   " activity flags, expected one per environment (", size(), ")");
-    step_where(actions, active.data());
+    step_where(actions, active.data(), *pool_);
   }
 
   [[nodiscard]] const Observations& observations() const { return observations_; }
@@ -242,7 +253,8 @@ class VecEnv {
   }
 
   template <class Derived>
-  void step_where(const Eigen::MatrixBase<Derived>& actions, const char* active) {
+  void step_where(const Eigen::MatrixBase<Derived>& actions, const char* active,
+                  core::ThreadPool& pool) {
     core::require(actions.rows() == act_dim && actions.cols() == size(),
                   "VecEnv::step: actions are ", actions.rows(), " x ", actions.cols(),
                   ", expected ", act_dim, " x ", size());
@@ -260,7 +272,7 @@ class VecEnv {
           core::require(std::isfinite(checked(k, i)), "VecEnv::step: env ", i, " action[", k,
                         "] = ", checked(k, i), ", expected a finite value");
     active_ = active;
-    run(Job::step);
+    run(Job::step, pool);
     action_data_ = nullptr;
     if (ended_.load(std::memory_order_relaxed) == 0) return;
     for (Index i = 0; i < size(); ++i) {
@@ -272,15 +284,15 @@ class VecEnv {
     }
   }
 
-  void run(Job job) {
+  void run(Job job, core::ThreadPool& pool) {
     job_ = job;
     ended_.store(0, std::memory_order_relaxed);
-    const bool parallel = threads_ > 1 && (job == Job::reset || wants_pool());
+    const bool parallel = pool.size() > 1 && (job == Job::reset || wants_pool());
     if (job == Job::step) last_step_parallel_ = parallel;
     if (!parallel) {
       // Timed only where the estimate matters (a pool exists), and on one step in 16: two clock
       // reads are a noticeable share of a small serial step.
-      const bool timed = threads_ > 1 && job == Job::step && serial_steps_++ % 16 == 0;
+      const bool timed = pool.size() > 1 && job == Job::step && serial_steps_++ % 16 == 0;
       core::ThreadPool::CallerTiming timing;
       if (timed) timing.start = std::chrono::steady_clock::now();
       run_chunk(0, size());
@@ -295,7 +307,7 @@ class VecEnv {
             ? std::max<Index>(1, static_cast<Index>(std::ceil(min_chunk_time / seconds_per_env_)))
             : 1;
     core::ThreadPool::CallerTiming timing;
-    const Index own = pool_->parallel_chunks(
+    const Index own = pool.parallel_chunks(
         size(), min_chunk, [this](Index begin, Index end, int) { run_chunk(begin, end); }, &timing);
     if (job == Job::step) measure(timing, own);
   }
@@ -332,6 +344,7 @@ class VecEnv {
   // Envs [begin, end); an exception stops the chunk (the pool rethrows the lowest chunk's on the
   // caller: chunks are disjoint, so that is the lowest failing env's).
   void run_chunk(Index begin, Index end) {
+    const core::KeepDenormals gradual_underflow;
     Index ended = 0;
     try {
       for (Index i = begin; i < end; ++i) {

@@ -19,6 +19,8 @@ struct PpoConfig {
   // Data collection.
   int num_envs = 128;
   int rollout_steps = 64;
+  // Threads of the trainer's pool, which steps the environments during the rollout (on it, not on
+  // the VecEnv's own threads) and runs the update's parallel work.
   int env_threads = 2;
   std::uint64_t seed = 42;
   // Optimisation.

@@ -82,7 +82,7 @@ class RolloutCollection {
             step_inputs_.topRows(obs_dim).middleCols(begin, rollout.envs_per_group()));
         sample_actions(s, mean, s.log_std.of(s.actor.architecture_id(m)).value, t, begin);
       });
-      s.envs.step(rollout.actions.middleCols(offset, s.envs_count));
+      s.envs.step(rollout.actions.middleCols(offset, s.envs_count), s.pool);
       record_step(s, t);
       s.current_obs = s.envs.observations();
     }

@@ -143,8 +143,9 @@ struct TrainerState {
   Critic critic;
   LogStd<Scalar> log_std;
   core::Adam adam;
-  // Training threads (config.env_threads), idle while envs step. Subnormals flushed: the Adam
-  // moments of GHN decoder columns that an iteration does not use decay into that range.
+  // The run's threads (config.env_threads): they step the envs in the rollout and run the update.
+  // Subnormals flushed (the envs' physics keeps them, see VecEnv): the Adam moments of GHN
+  // decoder columns that an iteration does not use decay into that range.
   core::ThreadPool pool;
   core::RunningNorm<obs_dim> obs_norm;
   ReturnNorm return_norm;
