@@ -214,10 +214,13 @@ BENCHMARK_TEMPLATE(BM_HyperPpoQuadrotor, 32)->Apply(quadrotor_args);
 // evaluation (8 architectures spread over the space, one 15 s episode each, 256 environments).
 // scenario:0 is the default static goal, scenario:1 the flagship's mix (scripts/flagship).
 // After 150 untimed iterations (the steady state), 80 timed ones: two probe evaluations.
-void BM_MainJobTraining(benchmark::State& state) {
+// BM_MainJobConfigPpo is PPO 64-64 in the same configuration (its probe: the one policy), the
+// trainer HyperPPO is compared with.
+template <class MakeTrainer, class PolicyOf>
+void run_main_job_loop(benchmark::State& state, std::size_t probes, MakeTrainer&& make,
+                       PolicyOf&& policy_of) {
   const int threads = static_cast<int>(state.range(0));
   const bool mix = state.range(1) == 1;
-  static const auto space = arch::SearchSpace::mlp();
   rl::PpoConfig config = quadrotor_config(threads);
   config.kl_adaptive = true;
   auto quad = mix ? env::bullet::QuadrotorConfig{}
@@ -226,23 +229,20 @@ void BM_MainJobTraining(benchmark::State& state) {
   quad.episode_seconds = 2.0;
   env::VecEnv<Quad> envs(config.num_envs, 1, threads, quad);
   env::VecEnv<Quad> probe_envs(256, 2, threads, judged);
-  std::vector<std::size_t> probe;
-  for (std::size_t k = 0; k < 8; ++k) probe.push_back(k * (space.size() - 1) / 7);
-  using HyperPpo = rl::HyperPpo<Quad, 4, float, ghn::GhnConfig{.decoder_features = 32}>;
   const long iteration = config.samples_per_iteration();
   long steps = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    HyperPpo trainer(config, space, envs, core::Rng{1});
-    trainer.train(150 * iteration);
+    auto trainer = make(config, envs);
+    trainer->train(150 * iteration);
     state.ResumeTiming();
-    trainer.train(trainer.env_steps() + 80 * iteration, [&](const rl::IterationStats& stats) {
+    trainer->train(trainer->env_steps() + 80 * iteration, [&](const rl::IterationStats& stats) {
       if (stats.iteration % 40 != 0) return;
       eval::EvalOptions options;
       options.episodes = 1;
-      benchmark::DoNotOptimize(eval::evaluate_all(
-          [&](std::size_t i) { return trainer.ghn().estimate(space.at(probe[i])); }, probe.size(),
-          probe_envs, trainer.obs_norm(), options));
+      benchmark::DoNotOptimize(
+          eval::evaluate_all([&](std::size_t i) { return policy_of(*trainer, i); }, probes,
+                             probe_envs, trainer->obs_norm(), options));
     });
     steps += 80 * iteration;
   }
@@ -251,9 +251,38 @@ void BM_MainJobTraining(benchmark::State& state) {
   state.counters["s_per_1M_steps"] = benchmark::Counter(
       static_cast<double>(steps) / 1e6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
+
+void BM_MainJobTraining(benchmark::State& state) {
+  static const auto space = arch::SearchSpace::mlp();
+  std::vector<std::size_t> probe;
+  for (std::size_t k = 0; k < 8; ++k) probe.push_back(k * (space.size() - 1) / 7);
+  using HyperPpo = rl::HyperPpo<Quad, 4, float, ghn::GhnConfig{.decoder_features = 32}>;
+  run_main_job_loop(
+      state, probe.size(),
+      [&](const rl::PpoConfig& config, env::VecEnv<Quad>& envs) {
+        return std::make_unique<HyperPpo>(config, space, envs, core::Rng{1});
+      },
+      [&](HyperPpo& trainer, std::size_t i) { return trainer.ghn().estimate(space.at(probe[i])); });
+}
 BENCHMARK(BM_MainJobTraining)
     ->ArgNames({"threads", "scenario"})
     ->ArgsProduct({{1, 2}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
+void BM_MainJobConfigPpo(benchmark::State& state) {
+  using Ppo = rl::Ppo<Quad>;
+  run_main_job_loop(
+      state, 1,
+      [](const rl::PpoConfig& config, env::VecEnv<Quad>& envs) {
+        return std::make_unique<Ppo>(config, envs, core::Rng{1});
+      },
+      [](Ppo& trainer, std::size_t) { return trainer.policy(); });
+}
+BENCHMARK(BM_MainJobConfigPpo)
+    ->ArgNames({"threads", "scenario"})
+    ->ArgsProduct({{1, 2}, {0}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);
