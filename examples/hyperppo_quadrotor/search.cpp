@@ -26,6 +26,7 @@
 #include "nasrl/pipeline/policy_store.hpp"
 #include "nasrl/pipeline/record_json.hpp"
 #include "nasrl/pipeline/seed_streams.hpp"
+#include "nasrl/pipeline/table_one.hpp"
 #include "nasrl/pipeline/training.hpp"
 #include "nasrl/rl/config_json.hpp"
 #include "tuning.hpp"
@@ -324,29 +325,26 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
 
   // The seed's Table I for the exported architecture, all on the same confirmation episodes.
   if (options.baseline) {
-    const auto arch = arch::Architecture::parse(export_arch);
-    const long f = options.finetune_steps;
-    nlohmann::json table;
-    const auto add = [&](const std::string& name, const eval::ArchitectureResult& row,
-                         double seconds) {
-      print_row(name, row);
-      table[name] = pipeline::row_json(row);
-      table[name]["train_seconds"] = seconds;
+    pipeline::TableOneTask<Flyable> table_task;
+    table_task.estimate = [&](const arch::Architecture& arch) {
+      return Flyable{trainer.ghn().estimate(arch), trainer.obs_norm()};
     };
-    add("ghn_estimate", confirm(job, trainer.ghn().estimate(arch), trainer.obs_norm()),
-        train_seconds);
-    if (f > 0) {
-      const Tuned with_f =
-          decision.export_tuned ? std::move(*decision.tuned) : finetune(job, trainer, arch, f);
-      add("ghn_finetuned", with_f.row, with_f.train_seconds);
-      const Tuned scratch_f = from_scratch(job, arch, f);
-      add("ppo_scratch_finetune_steps", scratch_f.row, scratch_f.train_seconds);
-    }
-    const Tuned scratch = from_scratch(job, arch, trainer.env_steps() + f);
-    add("ppo_scratch_all_steps", scratch.row, scratch.train_seconds);
-    table["finetune_steps"] = f;
-    table["search_steps"] = trainer.env_steps();
-    results["table_1"] = table;
+    table_task.judge = [&](const Flyable& flyable) {
+      return confirm(job, flyable.policy, flyable.obs_norm);
+    };
+    table_task.finetune = [&](const arch::Architecture& arch, long steps) {
+      return finetune(job, trainer, arch, steps);
+    };
+    table_task.from_scratch = [&](const arch::Architecture& arch, long steps) {
+      return from_scratch(job, arch, steps);
+    };
+    table_task.report_row = print_row;
+    std::optional<Tuned> tuned;
+    if (decision.export_tuned) tuned = std::move(*decision.tuned);
+    pipeline::add_table_one(
+        results,
+        pipeline::table_one(arch::Architecture::parse(export_arch), trainer.env_steps(),
+                            train_seconds, options.finetune_steps, table_task, std::move(tuned)));
   }
   if (!options.baseline_hidden.empty()) {
     const arch::Architecture widths{

@@ -32,6 +32,11 @@ struct Options {
   long finetune_steps = 0;  // PPO steps per fine-tuned candidate (0: the GHN's estimates only)
   int finetune_candidates = 4;
   int eval_envs = 128;
+  // Table I (the seed's) for the 80 % pick by min-max: its GHN estimate, fine-tuned for
+  // finetune_steps, and PPO from scratch; with baseline_hidden, PPO from scratch on those hidden
+  // widths too. All on the confirmation episodes.
+  bool table_one = false;
+  std::vector<int> baseline_hidden;
   int probe_archs = 8;
   int probe_every = 40;  // iterations
 };

@@ -96,6 +96,14 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber)
       ->group("Search");
+  app.add_flag(
+         "--table-1", options.table_one,
+         "Table I for the 80 % pick (min-max): its GHN estimate, fine-tuned (--finetune-steps) "
+         "and PPO from scratch (fine-tuning steps, search + fine-tuning steps)")
+      ->group("Search");
+  app.add_option("--baseline-hidden", options.baseline_hidden,
+                 "also PPO from scratch on these hidden widths (search + fine-tuning steps)")
+      ->group("Search");
   app.add_option("--eval-archs", options.eval_archs,
                  "architectures evaluated after training, spread over the space (0 = all)")
       ->capture_default_str()

@@ -1,5 +1,6 @@
 // hyperppo_walker's search: HyperPPO training with the probe curve, the staged evaluation of the
-// space, the picks, the export rule (optionally after fine-tuning) and the result files.
+// space, the picks, the export rule (optionally after fine-tuning), the seed's Table I and the
+// result files.
 
 #include <nlohmann/json.hpp>
 
@@ -7,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,7 @@
 #include "nasrl/pipeline/policy_store.hpp"
 #include "nasrl/pipeline/record_json.hpp"
 #include "nasrl/pipeline/seed_streams.hpp"
+#include "nasrl/pipeline/table_one.hpp"
 #include "nasrl/pipeline/training.hpp"
 #include "nasrl/rl/config_json.hpp"
 #include "tuning.hpp"
@@ -215,6 +218,35 @@ int run_search(const Options& options, const rl::PpoConfig& config,
   eval::ArchitectureResult exported = confirm(judge, *decision.exported);
   add_shortfall(exported);
   print_row("exported (" + decision.source + ")", exported);
+  // The seed's Table I for the 80 % pick, and PPO from scratch on --baseline-hidden, all on the
+  // tuning episodes (those the fine-tuned candidates were judged on).
+  std::optional<pipeline::TableOne> table;
+  if (options.table_one) {
+    pipeline::TableOneTask<Walkable> table_task;
+    table_task.estimate = task.estimate;
+    table_task.judge = [&](const Walkable& walkable) { return confirm(job, walkable); };
+    table_task.finetune = [&](const arch::Architecture& arch, long steps) {
+      return finetune(job, trainer, arch, steps);
+    };
+    table_task.from_scratch = [&](const arch::Architecture& arch, long steps) {
+      return from_scratch(job, arch, steps);
+    };
+    table_task.report_row = print_row;
+    const std::string& arch = picks.at(80).arch;
+    std::optional<pipeline::Trained<Walkable>> tuned;
+    if (decision.export_tuned && decision.arch == arch) tuned = *decision.tuned;
+    table = pipeline::table_one(arch::Architecture::parse(arch), trainer.env_steps(), train_seconds,
+                                options.finetune_steps, table_task, std::move(tuned));
+    for (auto& row : table->rows) add_shortfall(row.row);
+  }
+  std::optional<pipeline::Trained<Walkable>> baseline;
+  if (!options.baseline_hidden.empty()) {
+    const arch::Architecture widths{
+        std::vector<Index>(options.baseline_hidden.begin(), options.baseline_hidden.end())};
+    baseline = from_scratch(job, widths, trainer.env_steps() + options.finetune_steps);
+    add_shortfall(baseline->row);
+    print_row("ppo " + widths.to_string(), baseline->row);
+  }
   const auto files = deploy::export_policy_files(decision.exported->policy,
                                                  decision.exported->obs_norm, out, "walker_policy");
 
@@ -239,6 +271,11 @@ int run_search(const Options& options, const rl::PpoConfig& config,
   results["export"]["rule_met"] = eval::within(exported, rule.limits);
   results["export"]["flash_bytes"] = files.float_header.flash_bytes;
   results["export"]["int8_flash_bytes"] = files.int8_header.flash_bytes;
+  if (table) pipeline::add_table_one(results, *table);
+  if (baseline) {
+    results["baseline"] = pipeline::row_json(baseline->row);
+    results["baseline"]["train_seconds"] = baseline->train_seconds;
+  }
   nasrl_examples::write_text(out / "results.json", results.dump(2) + "\n");
   plot_results(out, !probe.empty());
   std::printf("\nexported %s (%s, %s): %zu bytes of flash\nresults in %s\n",

@@ -1,6 +1,7 @@
 #pragma once
 // The walker search's trainer and PPO on single architectures (fine-tuning from the GHN's
-// estimate); only the translation units that train include this (and with it the GHN).
+// estimate, from scratch); only the translation units that train include this (and with it the
+// GHN).
 
 #include <cstdint>
 
@@ -32,6 +33,9 @@ struct TuningJob {
 // judged on the job's episodes.
 nasrl::pipeline::Trained<Walkable> finetune(const TuningJob& job, const Search& trained,
                                             const nasrl::arch::Architecture& arch, long steps);
+// PPO on `arch` from scratch, with the search's hyperparameters, judged on the job's episodes.
+nasrl::pipeline::Trained<Walkable> from_scratch(const TuningJob& job,
+                                                const nasrl::arch::Architecture& arch, long steps);
 // `walkable` on the job's episodes.
 nasrl::eval::ArchitectureResult confirm(const TuningJob& job, const Walkable& walkable);
 

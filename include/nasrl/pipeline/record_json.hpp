@@ -11,6 +11,7 @@
 #include "nasrl/eval/staged.hpp"
 #include "nasrl/eval/table.hpp"
 #include "nasrl/pipeline/export_decision.hpp"
+#include "nasrl/pipeline/table_one.hpp"
 
 namespace nasrl::pipeline {
 
@@ -57,6 +58,18 @@ void add_decision(nlohmann::json& record, const ExportDecision<Candidate>& decis
         decision.robust_pick ? row_json(*decision.robust_pick) : nlohmann::json("none");
   for (const auto& row : decision.finetuned) record["finetuned"].push_back(row_json(row));
   if (decision.robust_fallback) record["export_rule"]["robust_fallback"] = true;
+}
+
+// table_1: each row under its name, with its train_seconds; finetune_steps and search_steps.
+inline void add_table_one(nlohmann::json& record, const TableOne& table) {
+  nlohmann::json json;
+  for (const auto& row : table.rows) {
+    json[row.name] = row_json(row.row);
+    json[row.name]["train_seconds"] = row.train_seconds;
+  }
+  json["finetune_steps"] = table.finetune_steps;
+  json["search_steps"] = table.search_steps;
+  record["table_1"] = json;
 }
 
 }  // namespace nasrl::pipeline
