@@ -1,6 +1,6 @@
 #pragma once
 // What the quadrotor examples share about robustness: the airframe randomisation that
-// `--randomize` trains with, the hover metrics, and the judgement of a policy on K randomised
+// `--randomize` trains with and the judgement of a policy on K randomised
 // airframes (`--airframes K`): per airframe its hover error and crash rate, then the worst and the
 // mean over the airframes, and how many airframes it flies within the limits: on many airframes
 // (a fresh set of 100, say) that share estimates how often a set of 10 holds a failing one.
@@ -18,6 +18,7 @@
 #include "nasrl/env/bullet/quadrotor.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/selection.hpp"
+#include "nasrl/eval/task_metrics.hpp"
 #include "nasrl/eval/variants.hpp"
 #include "nasrl/rl/running_norm.hpp"
 
@@ -29,14 +30,6 @@ inline nasrl::env::bullet::QuadrotorConfig randomized(nasrl::env::bullet::Quadro
   config.randomize.enabled = true;
   config.sensor_noise = nasrl::env::bullet::QuadrotorSensorNoise::quadswarm();
   return config;
-}
-
-// Distance to the goal over the last 5 s (500 control steps), and whether the episode crashed.
-inline std::map<std::string, double> hover_metrics(
-    const std::vector<nasrl::env::bullet::QuadrotorInfo>& infos) {
-  return {{"distance_last_5s",
-           nasrl::eval::tail_mean(infos, 500, [](const auto& i) { return i.distance_to_goal; })},
-          {"crash", infos.back().crashed ? 1.0 : 0.0}};
 }
 
 struct AirframeJudging {
@@ -87,8 +80,9 @@ nlohmann::json judge_on_airframes(const Policy& policy,
   nasrl::eval::EvalOptions options;
   options.episodes = judging.episodes_per_airframe;
   options.seed = judging.seed + 1;
-  const auto rows = nasrl::eval::evaluate_variants<E>(policy, obs_norm, airframes, options,
-                                                      judging.threads, hover_metrics);
+  const auto rows = nasrl::eval::evaluate_variants<E>(
+      policy, obs_norm, airframes, options, judging.threads,
+      nasrl::eval::hover_metrics_of<nasrl::env::bullet::Quadrotor>);
   nlohmann::json json{{"episodes_per_airframe", judging.episodes_per_airframe},
                       {"seed", judging.seed}};
   std::printf("\n%s on %d randomised airframes, %d episodes each:\n", label.c_str(),

@@ -1,6 +1,6 @@
 #pragma once
-// What the walker examples share: the WalkerConfig flags, the per-episode metrics of an
-// evaluation (fell, distance walked), and the training-curve plot.
+// What the walker examples share: the WalkerConfig flags, the walker settings file and the
+// training-curve plot (the evaluation's metrics: eval::walker_metrics).
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -32,12 +32,6 @@ inline void add_walker_options(CLI::App& app, nasrl::env::bullet::WalkerConfig& 
   app.add_option("--episode-steps", walker.max_episode_steps, "control steps per episode")
       ->capture_default_str()
       ->group("Walker");
-}
-
-// Per evaluation episode: 1 if it ended in a fall, and how far the hull got (m).
-inline std::map<std::string, double> walker_metrics(
-    const std::vector<nasrl::env::bullet::WalkerInfo>& infos) {
-  return {{"fall", infos.back().fell ? 1.0 : 0.0}, {"x_distance", infos.back().x_distance}};
 }
 
 // The walker settings of a run, beside its config.json.

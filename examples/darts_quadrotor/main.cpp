@@ -17,6 +17,7 @@
 #include "../common/darts_study.hpp"
 #include "../common/quad_robustness.hpp"
 #include "nasrl/env/bullet/quadrotor.hpp"
+#include "nasrl/eval/task_metrics.hpp"
 
 namespace {
 
@@ -56,7 +57,7 @@ struct QuadrotorTask {
     train_env.episode_seconds = train_episode_seconds;
   }
   static std::map<std::string, double> metrics(const std::vector<Env::Info>& infos) {
-    return nasrl_examples::hover_metrics(infos);
+    return nasrl::eval::hover_metrics(infos, nasrl::env::bullet::Quadrotor::control_dt);
   }
   nlohmann::json env_json() const {
     return {{"env", "quadrotor"},

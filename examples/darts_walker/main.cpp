@@ -24,6 +24,7 @@
 #include "../common/darts_study.hpp"
 #include "../common/walker_common.hpp"
 #include "nasrl/env/bullet/walker.hpp"
+#include "nasrl/eval/task_metrics.hpp"
 
 namespace {
 
@@ -56,7 +57,7 @@ struct WalkerTask {
   void add_options(CLI::App& app) { nasrl_examples::add_walker_options(app, train_env); }
   void finish_options() { eval_env = train_env; }
   static std::map<std::string, double> metrics(const std::vector<Env::Info>& infos) {
-    return nasrl_examples::walker_metrics(infos);
+    return nasrl::eval::walker_metrics(infos);
   }
   nlohmann::json env_json() const {
     return {{"env", "walker"},

@@ -27,6 +27,7 @@
 #include "nasrl/env/bullet/quadrotor_error_integral.hpp"
 #include "nasrl/env/vec_env.hpp"
 #include "nasrl/eval/evaluate.hpp"
+#include "nasrl/eval/task_metrics.hpp"
 
 namespace fs = std::filesystem;
 using namespace nasrl;
@@ -55,8 +56,9 @@ void check_flights(const deploy::PolicyFile& file, const nasrl_examples::Airfram
   eval::EvalOptions options;
   options.episodes = nominal_episodes;
   options.seed = judging.seed + 1;
-  const auto nominal = eval::evaluate_policy(file.policy, envs, file.obs_norm, options,
-                                             nasrl_examples::hover_metrics);
+  const auto nominal =
+      eval::evaluate_policy(file.policy, envs, file.obs_norm, options,
+                            nasrl::eval::hover_metrics_of<nasrl::env::bullet::Quadrotor>);
   std::printf("nominal airframe, %d episodes: %.3f m, %.1f %% crashes\n", nominal_episodes,
               nominal.metrics.at("distance_last_5s"), 100.0 * nominal.metrics.at("crash"));
   results["nominal"] = {{"episodes", nominal_episodes},

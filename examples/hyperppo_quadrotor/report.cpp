@@ -15,6 +15,7 @@
 #include "nasrl/env/bullet/quadrotor_controller.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/scripted_policy.hpp"
+#include "nasrl/eval/task_metrics.hpp"
 
 namespace hyperppo_quadrotor {
 
@@ -46,7 +47,7 @@ eval::ArchitectureResult scripted_reference(const env::bullet::QuadrotorConfig& 
   eval::ScriptedPolicy<Plain, decltype(controller)> scripted(controller, "HoverController");
   env::VecEnv<Plain> envs(num_envs, /*seed=*/1, threads, config);
   return eval::evaluate_policy(scripted, envs, eval::raw_observations<Plain>(), episodes,
-                               nasrl_examples::hover_metrics);
+                               nasrl::eval::hover_metrics_of<nasrl::env::bullet::Quadrotor>);
 }
 
 void record_trajectory(const Policy& policy, const ObsNorm& obs_norm,

@@ -21,6 +21,7 @@
 #include "nasrl/eval/distributed.hpp"
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/staged.hpp"
+#include "nasrl/eval/task_metrics.hpp"
 #include "nasrl/pipeline/export_decision.hpp"
 #include "nasrl/pipeline/journal.hpp"
 #include "nasrl/pipeline/policy_store.hpp"
@@ -161,7 +162,8 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
           return *shifted_envs;
       }();
       return eval::evaluate_all(comm, estimate, indices.size(), envs, trainer.obs_norm(),
-                                stage_options, nasrl_examples::hover_metrics);
+                                stage_options,
+                                nasrl::eval::hover_metrics_of<nasrl::env::bullet::Quadrotor>);
     });
   };
   // A search killed after training resumes its evaluation and fine-tuning from out/journal.

@@ -5,6 +5,7 @@
 
 #include "../common/quad_robustness.hpp"
 #include "nasrl/eval/evaluate.hpp"
+#include "nasrl/eval/task_metrics.hpp"
 #include "nasrl/pipeline/seed_streams.hpp"
 #include "nasrl/rl/finetune.hpp"
 #include "nasrl/rl/ppo.hpp"
@@ -48,7 +49,8 @@ eval::ArchitectureResult confirm(const TuningJob& job, const Policy& policy,
     eval::EvalOptions options;
     options.episodes = job.episodes;
     options.seed = job.eval_seed;
-    return eval::evaluate_policy(policy, envs, obs_norm, options, nasrl_examples::hover_metrics);
+    return eval::evaluate_policy(policy, envs, obs_norm, options,
+                                 nasrl::eval::hover_metrics_of<nasrl::env::bullet::Quadrotor>);
   });
 }
 

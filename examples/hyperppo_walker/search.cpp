@@ -21,6 +21,7 @@
 #include "nasrl/eval/evaluate.hpp"
 #include "nasrl/eval/selection.hpp"
 #include "nasrl/eval/staged.hpp"
+#include "nasrl/eval/task_metrics.hpp"
 #include "nasrl/pipeline/export_decision.hpp"
 #include "nasrl/pipeline/journal.hpp"
 #include "nasrl/pipeline/policy_store.hpp"
@@ -144,7 +145,7 @@ int run_search(const Options& options, const rl::PpoConfig& config,
         comm,
         [&](std::size_t k) { return trainer.ghn().estimate(space.at(evaluated[indices[k]])); },
         indices.size(), eval_envs, trainer.obs_norm(), stage_options,
-        nasrl_examples::walker_metrics);
+        nasrl::eval::walker_metrics<nasrl::env::bullet::WalkerInfo>);
   };
   pipeline::Journal journal(
       out / "journal",

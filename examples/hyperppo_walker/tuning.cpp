@@ -7,6 +7,7 @@
 
 #include "../common/walker_common.hpp"
 #include "nasrl/eval/evaluate.hpp"
+#include "nasrl/eval/task_metrics.hpp"
 #include "nasrl/pipeline/seed_streams.hpp"
 #include "nasrl/rl/finetune.hpp"
 #include "nasrl/rl/ppo.hpp"
@@ -22,7 +23,7 @@ eval::ArchitectureResult confirm(const TuningJob& job, const Walkable& walkable)
   options.episodes = job.episodes;
   options.seed = job.eval_seed;
   return eval::evaluate_policy(walkable.policy, envs, walkable.obs_norm, options,
-                               nasrl_examples::walker_metrics);
+                               nasrl::eval::walker_metrics<nasrl::env::bullet::WalkerInfo>);
 }
 
 namespace {

@@ -27,6 +27,7 @@
 #include "nasrl/env/bullet/quadrotor.hpp"
 #include "nasrl/env/bullet/quadrotor_error_integral.hpp"
 #include "nasrl/eval/evaluate.hpp"
+#include "nasrl/eval/task_metrics.hpp"
 #include "nasrl/rl/config_json.hpp"
 #include "nasrl/rl/ppo.hpp"
 
@@ -92,8 +93,9 @@ nlohmann::json train_and_judge(Job job, core::Communicator& comm, const fs::path
   eval::EvalOptions options;
   options.episodes = job.eval_episodes;
   options.seed = config.seed + 2000;
-  const auto row = eval::evaluate_policy(ppo.policy(), eval_envs, ppo.obs_norm(), options,
-                                         nasrl_examples::hover_metrics);
+  const auto row =
+      eval::evaluate_policy(ppo.policy(), eval_envs, ppo.obs_norm(), options,
+                            nasrl::eval::hover_metrics_of<nasrl::env::bullet::Quadrotor>);
   nlohmann::json results{{"arch", row.arch},
                          {"params", row.params},
                          {"env_steps", ppo.env_steps()},

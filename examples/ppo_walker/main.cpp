@@ -18,6 +18,7 @@
 
 #include "nasrl/env/bullet/walker.hpp"
 #include "nasrl/eval/evaluate.hpp"
+#include "nasrl/eval/task_metrics.hpp"
 #include "nasrl/rl/config_json.hpp"
 #include "nasrl/rl/ppo.hpp"
 
@@ -89,8 +90,9 @@ int main(int argc, char** argv) {
     eval::EvalOptions options;
     options.episodes = eval_episodes;
     options.seed = config.seed + 2000;
-    const auto row = eval::evaluate_policy(ppo.policy(), eval_envs, ppo.obs_norm(), options,
-                                           nasrl_examples::walker_metrics);
+    const auto row =
+        eval::evaluate_policy(ppo.policy(), eval_envs, ppo.obs_norm(), options,
+                              nasrl::eval::walker_metrics<nasrl::env::bullet::WalkerInfo>);
     const nlohmann::json results{{"arch", row.arch},
                                  {"params", row.params},
                                  {"env_steps", ppo.env_steps()},

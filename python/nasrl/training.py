@@ -40,7 +40,7 @@ class _Run:
 
     def _eval_args(self, episodes, num_envs, env_seed, seed, threads):
         if env_seed is None:
-            env_seed = self.config.seed + 1000
+            env_seed = _core.stream_seed(self.config.seed, "evaluation_envs")
         return dict(episodes=episodes, num_envs=num_envs, env_seed=env_seed, seed=seed,
                     threads=threads)
 

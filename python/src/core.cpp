@@ -6,6 +6,7 @@
 
 #include <nasrl/arch/search_space.hpp>
 #include <nasrl/core/error.hpp>
+#include <nasrl/pipeline/seed_streams.hpp>
 #include <nasrl/rl/config.hpp>
 #include <nasrl/rl/config_json.hpp>
 #include <nasrl/rl/trainer.hpp>
@@ -124,6 +125,23 @@ Values are checked as the C++ JSON loader checks them, with the same error texts
           c = config_from_dict(one, c);
         });
   m.attr("PPO_CONFIG_FIELDS") = config_field_names();
+  // The named seed streams of a search (nasrl/pipeline/seed_streams.hpp): name -> offset, and the
+  // seed of a stream in a run, so that Python draws the episodes the C++ drivers draw.
+  py::dict streams;
+  std::string names;
+  for (const auto& stream : pipeline::stream_offsets) {
+    streams[py::str(std::string(stream.name))] = stream.offset;
+    names += (names.empty() ? "" : ", ") + std::string(stream.name);
+  }
+  m.attr("SEED_STREAMS") = streams;
+  m.def(
+      "stream_seed",
+      [names](std::uint64_t seed, const std::string& name) {
+        for (const auto& stream : pipeline::stream_offsets)
+          if (stream.name == name) return pipeline::stream_seed(seed, stream.stream);
+        throw Error("stream_seed: no stream '" + name + "', expected one of " + names);
+      },
+      py::arg("seed"), py::arg("name"), "the run seed plus the named stream's offset");
 }
 
 void bind_arch(py::module_& m) {

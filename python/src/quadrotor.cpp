@@ -1,5 +1,6 @@
 // nasrl.envs.Quadrotor and the quadrotor trainers.
 #include <nasrl/env/bullet/quadrotor.hpp>
+#include <nasrl/eval/task_metrics.hpp>
 
 #include "env_family.hpp"
 
@@ -62,12 +63,9 @@ struct EnvTraits<Quadrotor> {
     f("scenario", static_cast<int>(info.scenario));  // index into nasrl.envs.SCENARIOS
   }
 
-  // The main job's hover metrics: distance to the goal over the last 5 s, and crashed or not.
+  // The main job's hover metrics (eval::hover_metrics).
   static std::map<std::string, double> metrics(const std::vector<QuadrotorInfo>& infos) {
-    const auto last_5s = static_cast<std::size_t>(std::lround(5.0 / Quadrotor::control_dt));
-    return {{"distance_last_5s",
-             eval::tail_mean(infos, last_5s, [](const auto& i) { return i.distance_to_goal; })},
-            {"crash", infos.back().crashed ? 1.0 : 0.0}};
+    return eval::hover_metrics_of<Quadrotor>(infos);
   }
 };
 

@@ -1,5 +1,6 @@
 // nasrl.envs.Walker and the walker trainers.
 #include <nasrl/env/bullet/walker.hpp>
+#include <nasrl/eval/task_metrics.hpp>
 
 #include "env_family.hpp"
 
@@ -38,7 +39,7 @@ struct EnvTraits<Walker> {
 
   // Per evaluation episode: fell or not, and how far the hull got (m).
   static std::map<std::string, double> metrics(const std::vector<WalkerInfo>& infos) {
-    return {{"fall", infos.back().fell ? 1.0 : 0.0}, {"x_distance", infos.back().x_distance}};
+    return eval::walker_metrics(infos);
   }
 };
 

@@ -49,3 +49,11 @@ def test_validation_raises_the_cpp_texts():
     with pytest.raises(nasrl.Error, match="PpoConfig: num_envs = 0, expected > 0"):
         nasrl.Ppo(nasrl.PpoConfig(num_envs=0))
     nasrl.PpoConfig().validate(groups=16)
+
+
+def test_seed_streams_are_the_cpp_table():
+    assert nasrl._core.SEED_STREAMS["evaluation_envs"] == 1000
+    assert nasrl._core.stream_seed(42, "evaluation_envs") == 1042
+    assert nasrl._core.stream_seed(42, "confirmation") == 42 + nasrl._core.SEED_STREAMS["confirmation"]
+    with pytest.raises(nasrl.Error, match="no stream 'episodes', expected one of probe"):
+        nasrl._core.stream_seed(42, "episodes")
