@@ -343,10 +343,10 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
     table_task.report_row = print_row;
     std::optional<Tuned> tuned;
     if (decision.export_tuned) tuned = std::move(*decision.tuned);
-    pipeline::add_table_one(
-        results,
-        pipeline::table_one(arch::Architecture::parse(export_arch), trainer.env_steps(),
-                            train_seconds, options.finetune_steps, table_task, std::move(tuned)));
+    pipeline::add_table_one(results, pipeline::table_one(arch::Architecture::parse(export_arch),
+                                                         {trainer.env_steps(), train_seconds,
+                                                          options.finetune_steps, false},
+                                                         table_task, std::move(tuned)));
   }
   if (!options.baseline_hidden.empty()) {
     const arch::Architecture widths{

@@ -236,8 +236,10 @@ int run_search(const Options& options, const rl::PpoConfig& config,
     const std::string& arch = picks.at(80).arch;
     std::optional<pipeline::Trained<Walkable>> tuned;
     if (decision.export_tuned && decision.arch == arch) tuned = *decision.tuned;
-    table = pipeline::table_one(arch::Architecture::parse(arch), trainer.env_steps(), train_seconds,
-                                options.finetune_steps, table_task, std::move(tuned));
+    // With the estimate's equal-steps peer: PPO from scratch for the search's steps alone.
+    table = pipeline::table_one(arch::Architecture::parse(arch),
+                                {trainer.env_steps(), train_seconds, options.finetune_steps, true},
+                                table_task, std::move(tuned));
     for (auto& row : table->rows) add_shortfall(row.row);
   }
   std::optional<pipeline::Trained<Walkable>> baseline;

@@ -64,7 +64,7 @@ TEST_CASE(
     "search + f steps",
     "[pipeline][table_one]") {
   Calls calls;
-  const auto table = pipeline::table_one(arch_16_8, 1000, 9.0, 50, calls.task());
+  const auto table = pipeline::table_one(arch_16_8, {1000, 9.0, 50, false}, calls.task());
   REQUIRE(names(table) == std::vector<std::string>{"ghn_estimate", "ghn_finetuned",
                                                    "ppo_scratch_finetune_steps",
                                                    "ppo_scratch_all_steps"});
@@ -90,10 +90,21 @@ TEST_CASE(
   Calls calls;
   auto task = calls.task();
   task.finetune = nullptr;  // not needed without fine-tuning
-  const auto table = pipeline::table_one(arch_16_8, 1000, 9.0, 0, task);
+  const auto table = pipeline::table_one(arch_16_8, {1000, 9.0, 0, false}, task);
   REQUIRE(names(table) == std::vector<std::string>{"ghn_estimate", "ppo_scratch_all_steps"});
   REQUIRE(table.rows[1].row.mean_return == 1000);
-  REQUIRE(pipeline::table_one(arch_16_8, 1000, 9.0, 1, calls.task()).rows.size() == 4);
+  REQUIRE(pipeline::table_one(arch_16_8, {1000, 9.0, 1, false}, calls.task()).rows.size() == 4);
+}
+
+TEST_CASE("Table I gives the estimate its equal-steps peer when the plan asks",
+          "[pipeline][table_one]") {
+  Calls calls;
+  const auto table = pipeline::table_one(arch_16_8, {1000, 9.0, 50, true}, calls.task());
+  REQUIRE(names(table) == std::vector<std::string>{"ghn_estimate", "ppo_scratch_search_steps",
+                                                   "ghn_finetuned", "ppo_scratch_finetune_steps",
+                                                   "ppo_scratch_all_steps"});
+  REQUIRE(table.rows[1].row.mean_return == 1000);
+  REQUIRE(pipeline::table_one(arch_16_8, {1000, 9.0, 0, true}, calls.task()).rows.size() == 2);
 }
 
 TEST_CASE("Table I reuses an architecture the caller has already fine-tuned",
@@ -102,7 +113,7 @@ TEST_CASE("Table I reuses an architecture the caller has already fine-tuned",
   eval::ArchitectureResult kept;
   kept.arch = "kept";
   kept.mean_return = -7;
-  const auto table = pipeline::table_one(arch_16_8, 1000, 9.0, 50, calls.task(),
+  const auto table = pipeline::table_one(arch_16_8, {1000, 9.0, 50, false}, calls.task(),
                                          pipeline::Trained<Made>{Made{"finetuned", 50}, kept, 4.0});
   REQUIRE(table.rows[1].name == "ghn_finetuned");
   REQUIRE(table.rows[1].row.arch == "kept");
@@ -115,12 +126,12 @@ TEST_CASE("Table I refuses missing callbacks and bad step counts, naming them",
           "[pipeline][table_one]") {
   Calls calls;
   auto task = calls.task();
-  REQUIRE_THROWS_WITH(pipeline::table_one(arch_16_8, 0, 1.0, 0, task),
+  REQUIRE_THROWS_WITH(pipeline::table_one(arch_16_8, {0, 1.0, 0, false}, task),
                       Catch::Contains("search_steps = 0"));
-  REQUIRE_THROWS_WITH(pipeline::table_one(arch_16_8, 10, 1.0, -1, task),
+  REQUIRE_THROWS_WITH(pipeline::table_one(arch_16_8, {10, 1.0, -1, false}, task),
                       Catch::Contains("finetune_steps = -1"));
   task.finetune = nullptr;
-  REQUIRE_THROWS_WITH(pipeline::table_one(arch_16_8, 10, 1.0, 5, task),
+  REQUIRE_THROWS_WITH(pipeline::table_one(arch_16_8, {10, 1.0, 5, false}, task),
                       Catch::Contains("finetune when finetune_steps > 0"));
   REQUIRE(calls.log.empty());
 }
@@ -128,7 +139,7 @@ TEST_CASE("Table I refuses missing callbacks and bad step counts, naming them",
 TEST_CASE("add_table_one records every row with its training time and the step counts",
           "[pipeline][table_one]") {
   Calls calls;
-  const auto table = pipeline::table_one(arch_16_8, 1000, 9.0, 50, calls.task());
+  const auto table = pipeline::table_one(arch_16_8, {1000, 9.0, 50, false}, calls.task());
   nlohmann::json record;
   pipeline::add_table_one(record, table);
   const auto& json = record.at("table_1");

@@ -1,8 +1,9 @@
 #pragma once
 // The seed's Table I for one architecture: the GHN's estimate, the estimate fine-tuned for f env
-// steps, and PPO from scratch for f steps and for the search's steps + f, every row judged on the
-// same episodes. As with ExportTask, the environment, its metrics and its training runs are the
-// driver's callbacks; this decides which rows there are and in which order they are made.
+// steps, and PPO from scratch for f steps, for the search's steps + f (and optionally for the
+// search's steps), every row judged on the same episodes. As with ExportTask, the environment, its
+// metrics and its training runs are the driver's callbacks; this decides which rows there are and
+// in which order they are made.
 
 #include <functional>
 #include <optional>
@@ -30,9 +31,20 @@ struct TableOneTask {
   std::function<void(const std::string& name, const eval::ArchitectureResult&)> report_row;
 };
 
+// What the table compares: the search behind the estimate, the fine-tuning steps f, and whether
+// the estimate also gets its equal-steps peer when f > 0 (PPO from scratch for the search's steps
+// alone; with f = 0 the last row is that run).
+struct TableOnePlan {
+  long search_steps = 0;
+  double search_seconds = 0.0;
+  long finetune_steps = 0;
+  bool scratch_at_search_steps = false;
+};
+
 struct TableOneRow {
-  std::string
-      name;  // ghn_estimate, ghn_finetuned, ppo_scratch_finetune_steps, ppo_scratch_all_steps
+  // ghn_estimate, ppo_scratch_search_steps, ghn_finetuned, ppo_scratch_finetune_steps or
+  // ppo_scratch_all_steps
+  std::string name;
   eval::ArchitectureResult row;
   double train_seconds = 0.0;  // the search's for the estimate, the PPO run's otherwise
 };
@@ -44,14 +56,17 @@ struct TableOne {
   std::vector<TableOneRow> rows;
 };
 
-// Rows in this order: ghn_estimate; with finetune_steps > 0, ghn_finetuned (`tuned` when the
-// caller has already fine-tuned this architecture for finetune_steps, e.g. the export decision's
-// candidate, else task.finetune) and ppo_scratch_finetune_steps; then ppo_scratch_all_steps, PPO
-// from scratch for search_steps + finetune_steps: the env steps behind the fine-tuned estimate.
+// Rows in this order: ghn_estimate; with finetune_steps > 0, ppo_scratch_search_steps (if the
+// plan asks), ghn_finetuned (`tuned` when the caller has already fine-tuned this architecture for
+// finetune_steps, e.g. the export decision's candidate, else task.finetune) and
+// ppo_scratch_finetune_steps; then ppo_scratch_all_steps, PPO from scratch for search_steps +
+// finetune_steps: the env steps behind the fine-tuned estimate.
 template <class Candidate>
-TableOne table_one(const arch::Architecture& arch, long search_steps, double search_seconds,
-                   long finetune_steps, const TableOneTask<Candidate>& task,
+TableOne table_one(const arch::Architecture& arch, const TableOnePlan& plan,
+                   const TableOneTask<Candidate>& task,
                    std::optional<Trained<std::type_identity_t<Candidate>>> tuned = std::nullopt) {
+  const long search_steps = plan.search_steps;
+  const long finetune_steps = plan.finetune_steps;
   core::require(search_steps > 0, "pipeline::table_one: search_steps = ", search_steps,
                 ", expected > 0");
   core::require(finetune_steps >= 0, "pipeline::table_one: finetune_steps = ", finetune_steps,
@@ -65,8 +80,12 @@ TableOne table_one(const arch::Architecture& arch, long search_steps, double sea
     if (task.report_row) task.report_row(name, row);
     table.rows.push_back({std::move(name), std::move(row), seconds});
   };
-  add("ghn_estimate", task.judge(task.estimate(arch)), search_seconds);
+  add("ghn_estimate", task.judge(task.estimate(arch)), plan.search_seconds);
   if (finetune_steps > 0) {
+    if (plan.scratch_at_search_steps) {
+      const Trained<Candidate> scratch = task.from_scratch(arch, search_steps);
+      add("ppo_scratch_search_steps", scratch.row, scratch.train_seconds);
+    }
     const Trained<Candidate> with_f =
         tuned ? std::move(*tuned) : task.finetune(arch, finetune_steps);
     add("ghn_finetuned", with_f.row, with_f.train_seconds);
