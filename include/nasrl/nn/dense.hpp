@@ -50,6 +50,10 @@ struct PlainWeightMap {
     add_product_transposed_rhs(weight.grad, dz, x);
     set_product_transposed_lhs(dx, weight.value, dz);
   }
+  template <class S, class Dz, class In>
+  void backward_weights(core::Param<S>& weight, const Dz& dz, const In& x) const {
+    add_product_transposed_rhs(weight.grad, dz, x);
+  }
   template <class F>
   void visit_params(F&& /*f*/) {}
 };
@@ -112,8 +116,20 @@ class Dense {
                   "::backward: gradient is ", dy.rows(), "x", dy.cols(), ", expected ",
                   output_size(), "x", w.output.cols(), " (the shape of the last forward output)");
     w.pre_activation_grad = dy;
-    propagate();
+    propagate(true);
     return w.input_grad;
+  }
+
+  // backward() without dL/dX (input_grad() is then stale): the same parameter gradients, for a
+  // first layer whose inputs are data. Weight maps without backward_weights compute dL/dX anyway.
+  template <class Derived>
+  void backward_params(const Eigen::MatrixBase<Derived>& dy) {
+    Workspace& w = slot();
+    core::require(dy.rows() == output_size() && dy.cols() == w.output.cols(), WeightMap::layer_name,
+                  "::backward_params: gradient is ", dy.rows(), "x", dy.cols(), ", expected ",
+                  output_size(), "x", w.output.cols(), " (the shape of the last forward output)");
+    w.pre_activation_grad = dy;
+    propagate(false);
   }
 
   template <class F>
@@ -164,12 +180,22 @@ class Dense {
 
   // From dL/dY in the slot's pre_activation_grad: dL/d(pre-activation) there, the parameter
   // gradients and dL/dX in its input_grad.
-  void propagate() {
+  void propagate(bool input_grad) {
     Workspace& w = slot();
     if constexpr (!std::is_same_v<Act, Identity>)
       w.pre_activation_grad.array() *= Act::derivative_from_output(w.output.array());
     const OutputBatch& dz = w.pre_activation_grad;
     const InputBatch& input = w.input;  // a const operand: the same product type as other layers'
+    constexpr bool weights_alone = requires {
+      map_.backward_weights(weight, dz, input);
+    };
+    if constexpr (weights_alone) {
+      if (!input_grad) {
+        map_.backward_weights(weight, dz, input);
+        bias.grad.col(0) += dz.rowwise().sum();
+        return;
+      }
+    }
     w.input_grad.resize(input_size(), w.output.cols());
     map_.backward(weight, dz, input, w.input_grad);
     bias.grad.col(0) += dz.rowwise().sum();

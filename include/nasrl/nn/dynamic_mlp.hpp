@@ -81,6 +81,18 @@ class DynamicMlp {
     return *g;
   }
 
+  // backward() without the first layer's dL/dX: the same parameter gradients.
+  template <class Derived>
+  void backward_params(const Eigen::MatrixBase<Derived>& dy) {
+    if (hidden_layers_.empty()) {
+      output_layer_.backward_params(dy);
+      return;
+    }
+    const Batch<Scalar>* g = &output_layer_.backward(dy);
+    for (std::size_t i = hidden_layers_.size() - 1; i > 0; --i) g = &hidden_layers_[i].backward(*g);
+    hidden_layers_[0].backward_params(*g);
+  }
+
   template <class F>
   void visit_params(F&& f) {
     for (auto& layer : hidden_layers_) layer.visit_params(f);

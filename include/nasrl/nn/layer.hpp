@@ -25,6 +25,17 @@ concept Layer = requires(L& layer, const Batch<typename L::scalar_type, L::in_di
   layer.visit_params([](auto&) {});
 };
 
+// The parameter gradients of backward(dy) without dL/dX where the layer offers that
+// (backward_params: Dense, Mlp, DynamicMlp skip their first layer's input gradient), for a
+// network whose inputs are data, as a policy's and a critic's observations are; else backward(dy).
+template <class L, class Derived>
+void backward_params(L& layer, const Eigen::MatrixBase<Derived>& dy) {
+  if constexpr (requires { layer.backward_params(dy); })
+    layer.backward_params(dy);
+  else
+    layer.backward(dy);
+}
+
 // Checks a run-time batch against a layer's expected row count.
 template <class Derived>
 void require_rows(const Eigen::MatrixBase<Derived>& x, Index expected, const char* where) {

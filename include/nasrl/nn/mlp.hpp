@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "nasrl/nn/dense.hpp"
+#include "nasrl/nn/layer.hpp"
 
 namespace nasrl::nn {
 
@@ -64,6 +65,12 @@ class Mlp {
     return backward_from<num_layers - 1>(dy);
   }
 
+  // backward() without the first layer's dL/dX: the same parameter gradients.
+  template <class Derived>
+  void backward_params(const Eigen::MatrixBase<Derived>& dy) {
+    backward_params_from<num_layers - 1>(dy);
+  }
+
   template <class F>
   void visit_params(F&& f) {
     for_each_layer([&](auto& layer, std::size_t) { layer.visit_params(f); });
@@ -91,6 +98,14 @@ class Mlp {
       return dx;
     else
       return backward_from<I - 1>(dx);
+  }
+
+  template <std::size_t I, class Derived>
+  void backward_params_from(const Eigen::MatrixBase<Derived>& dy) {
+    if constexpr (I == 0)
+      nn::backward_params(std::get<0>(layers_), dy);
+    else
+      backward_params_from<I - 1>(std::get<I>(layers_).backward(dy));
   }
 
   template <class F>

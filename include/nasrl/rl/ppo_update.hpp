@@ -16,6 +16,7 @@
 #include "nasrl/core/communicator.hpp"
 #include "nasrl/core/error.hpp"
 #include "nasrl/core/param.hpp"
+#include "nasrl/nn/layer.hpp"
 #include "nasrl/rl/iteration_log.hpp"
 #include "nasrl/rl/ppo_loss.hpp"
 #include "nasrl/rl/trainer_state.hpp"
@@ -98,7 +99,7 @@ class PpoUpdate {
           value_loss =
               ppo_value_loss(loss_config, mb_values_, rollout.mb_old_values, rollout.mb_returns,
                              static_cast<double>(rollout.minibatch_size()), d_values_);
-          s.critic.backward(d_values_);
+          nn::backward_params(s.critic, d_values_);
         };
         // An actor without shared gradients has nothing to accumulate: the critic is one more
         // task beside the policies. Otherwise it runs beside the actor's accumulation.
@@ -191,7 +192,7 @@ class PpoUpdate {
         rollout.mb_old_log_probs.segment(begin, rollout.slice()),
         rollout.mb_advantages.segment(begin, rollout.slice()),
         static_cast<double>(rollout.minibatch_size()), work.d_mean, work.d_log_std);
-    policy.backward(work.d_mean);
+    nn::backward_params(policy, work.d_mean);
   }
 
   // rl_games' KL-adaptive rule, per minibatch.
