@@ -111,25 +111,15 @@ class Dense {
   // Requires a preceding forward() with the same batch and parameters.
   template <class Derived>
   const InputBatch& backward(const Eigen::MatrixBase<Derived>& dy) {
-    Workspace& w = slot();
-    core::require(dy.rows() == output_size() && dy.cols() == w.output.cols(), WeightMap::layer_name,
-                  "::backward: gradient is ", dy.rows(), "x", dy.cols(), ", expected ",
-                  output_size(), "x", w.output.cols(), " (the shape of the last forward output)");
-    w.pre_activation_grad = dy;
-    propagate(true);
-    return w.input_grad;
+    propagate(take_gradient(dy, "::backward"), true);
+    return slot().input_grad;
   }
 
   // backward() without dL/dX (input_grad() is then stale): the same parameter gradients, for a
   // first layer whose inputs are data. Weight maps without backward_weights compute dL/dX anyway.
   template <class Derived>
   void backward_params(const Eigen::MatrixBase<Derived>& dy) {
-    Workspace& w = slot();
-    core::require(dy.rows() == output_size() && dy.cols() == w.output.cols(), WeightMap::layer_name,
-                  "::backward_params: gradient is ", dy.rows(), "x", dy.cols(), ", expected ",
-                  output_size(), "x", w.output.cols(), " (the shape of the last forward output)");
-    w.pre_activation_grad = dy;
-    propagate(false);
+    propagate(take_gradient(dy, "::backward_params"), false);
   }
 
   template <class F>
@@ -180,8 +170,18 @@ class Dense {
 
   // From dL/dY in the slot's pre_activation_grad: dL/d(pre-activation) there, the parameter
   // gradients and dL/dX in its input_grad.
-  void propagate(bool input_grad) {
+  // dL/dY into the slot's pre_activation_grad, checked against the last forward's shape.
+  template <class Derived>
+  Workspace& take_gradient(const Eigen::MatrixBase<Derived>& dy, const char* where) {
     Workspace& w = slot();
+    core::require(dy.rows() == output_size() && dy.cols() == w.output.cols(), WeightMap::layer_name,
+                  where, ": gradient is ", dy.rows(), "x", dy.cols(), ", expected ", output_size(),
+                  "x", w.output.cols(), " (the shape of the last forward output)");
+    w.pre_activation_grad = dy;
+    return w;
+  }
+
+  void propagate(Workspace& w, bool input_grad) {
     if constexpr (!std::is_same_v<Act, Identity>)
       w.pre_activation_grad.array() *= Act::derivative_from_output(w.output.array());
     const OutputBatch& dz = w.pre_activation_grad;
