@@ -120,6 +120,14 @@ if(NASRL_BUILD_TESTS AND TARGET hyperppo_quadrotor)
                            --robust-distance 0.3 --airframes 0)
 endif()
 
+# hyperppo_walker checks the shared search flags as the main job does (examples/common/search_options.hpp).
+if(NASRL_BUILD_TESTS AND TARGET hyperppo_walker)
+  add_test(NAME walker_search_rejects_probe_every
+           COMMAND hyperppo_walker --probe-every 0 --out ${CMAKE_CURRENT_BINARY_DIR}/flag_tests)
+  set_tests_properties(walker_search_rejects_probe_every PROPERTIES
+                       PASS_REGULAR_EXPRESSION "--probe-every 0, expected >= 1")
+endif()
+
 # ppo_quadrotor --error-integral: the policy and its C export read 21 observations.
 if(NASRL_BUILD_TESTS AND TARGET ppo_quadrotor)
   add_test(NAME ppo_quadrotor_observes_error_integral

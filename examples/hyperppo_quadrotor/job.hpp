@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "../common/search_options.hpp"
 #include "nasrl/arch/architecture.hpp"
 #include "nasrl/core/communicator.hpp"
 #include "nasrl/env/bullet/quadrotor.hpp"
@@ -42,35 +43,28 @@ using ShiftedQuad = nasrl::env::bullet::QuadrotorWithGoalShift;
 using Policy = nasrl::nn::DynamicMlp<float, nasrl::nn::Relu>;
 using ObsNorm = nasrl::core::RunningNorm<Quad::obs_dim>;
 
-struct Options {
-  long steps = 12'000'000;
+// The shared run and search flags (steps, out, resume, config, stages, probe curve,
+// fine-tuning steps and candidates) with the main job's defaults, then its own.
+struct Options : nasrl_examples::SearchOptions {
+  Options() {
+    steps = 12'000'000;
+    out = "out/hyperppo_quadrotor";
+    eval_episodes = 4;
+    eval_envs = 256;
+    finetune_steps = 10'000'000;
+  }
   std::string scenario = "static_goal";
   std::string judge_scenario;  // empty: the training scenario
-  std::string out = "out/hyperppo_quadrotor";
-  std::string resume;
-  std::string config_json;
-  bool evaluate_only = false;
+  bool evaluate_only = false;  // judge the --resume checkpoint's GHN as it is, no training
   std::vector<std::string> judge_archs;  // also judged on the finalists' episodes
-  std::string export_arch;  // with --resume: export this architecture's estimate only          //
-                            // judge the --resume checkpoint's GHN as it is, no training
-  std::vector<long> keep_checkpoints;  // env steps at which a copy of the checkpoint is kept
+  std::string export_arch;               // with --resume: export this architecture's estimate only
+  std::vector<long> keep_checkpoints;    // env steps at which a copy of the checkpoint is kept
   int seeds = 1;  // > 1: seeds seed, seed + 1, ... each in out/seed_<s>, then one table
-  // Staged evaluation: every architecture on eval_episodes, then the stage_keep[k] best of each
-  // size class on stage_episodes[k] fresh episodes.
-  int eval_episodes = 4;
-  std::vector<int> stage_episodes = {20, 100};
-  std::vector<int> stage_keep = {8, 3};
-  double classes_per_octave = 2.0;
   // The export rule: the fewest-parameter finalist within both limits (100 episodes).
   double hover_distance = 0.25;
   double max_crash_rate = 0.05;
-  long finetune_steps = 10'000'000;  // PPO steps on each fine-tuned candidate (0: none)
-  int finetune_candidates = 4;       // one-hidden-layer ones first, then the best per size class
   std::vector<std::string> finetune_archs;   // candidates by name instead, in this order
   std::string finetune_log_std = "initial";  // or "search" (rl::StartingLogStd)
-  int eval_envs = 256;
-  int probe_archs = 8;
-  int probe_every = 40;   // iterations
   bool baseline = false;  // PPO from scratch on the exported architecture (the seed's Table I)
   std::vector<long> baseline_hidden;  // and PPO from scratch on these widths
   // Training episodes end (truncated, bootstrapped) after this many seconds; evaluation keeps the

@@ -73,22 +73,12 @@ void validate(const Options& o) {
   const auto positive = [](double value, const char* flag, const char* expected) {
     core::require(std::isfinite(value) && value > 0, flag, " ", value, ", expected ", expected);
   };
-  core::require(o.steps > 0, "--steps ", o.steps, ", expected > 0");
+  nasrl_examples::validate(o);
   quad_config(o.scenario);
   naming_flag("--judge-scenario", [&] { quad_config(o.judged_scenario()); });
   core::require(o.seeds >= 1, "--seeds ", o.seeds, ", expected >= 1");
-  core::require(o.eval_episodes >= 1, "--eval-episodes ", o.eval_episodes, ", expected >= 1");
-  core::require(o.stage_episodes.size() == o.stage_keep.size(), "--stage-episodes has ",
-                o.stage_episodes.size(), " values and --stage-keep ", o.stage_keep.size(),
-                ", expected one keep count per stage");
-  for (int e : o.stage_episodes) core::require(e >= 1, "--stage-episodes ", e, ", expected >= 1");
-  for (int k : o.stage_keep) core::require(k >= 1, "--stage-keep ", k, ", expected >= 1");
-  positive(o.classes_per_octave, "--classes-per-octave", "a value > 0");
   positive(o.hover_distance, "--hover-distance", "a distance in (0, inf) metres");
   positive(o.max_crash_rate, "--max-crash-rate", "a rate in (0, inf)");
-  core::require(o.finetune_steps >= 0, "--finetune-steps ", o.finetune_steps, ", expected >= 0");
-  core::require(o.finetune_candidates >= 1, "--finetune-candidates ", o.finetune_candidates,
-                ", expected >= 1");
   core::require(o.finetune_log_std == "initial" || o.finetune_log_std == "search",
                 "--finetune-log-std '", o.finetune_log_std, "', expected initial or search");
   for (const auto& text : o.finetune_archs)
@@ -160,9 +150,7 @@ int main(int argc, char** argv) {
       "HyperPPO on the Bullet quadrotor: train every architecture of the search space, "
       "evaluate all, pick the smallest good ones, export the 80 % policy."};
   nasrl_examples::use_help_format(app);
-  app.add_option("--steps", options.steps, "environment steps of training")
-      ->capture_default_str()
-      ->group("Run");
+  nasrl_examples::add_run_options(app, options);
   app.add_option("--scenario", options.scenario,
                  "static_goal, dynamic_goal, lissajous, bezier, or mix (all four)")
       ->capture_default_str()
@@ -170,10 +158,6 @@ int main(int argc, char** argv) {
   app.add_option("--judge-scenario", options.judge_scenario,
                  "judge every policy on this scenario instead (training stays on --scenario)")
       ->group("Evaluation");
-  app.add_option("--out", options.out, "output folder")->capture_default_str()->group("Run");
-  app.add_option("--config", options.config_json, "PpoConfig JSON (flags below override it)")
-      ->group("Run");
-  app.add_option("--resume", options.resume, "continue from this checkpoint")->group("Run");
   app.add_flag("--evaluate-only", options.evaluate_only,
                "no training: judge the --resume checkpoint's estimates (e.g. with --judge-"
                "scenario) into --out")
@@ -197,21 +181,7 @@ int main(int argc, char** argv) {
                  "seeds --seed, --seed + 1, ...: one folder each and a table over them")
       ->capture_default_str()
       ->group("Run");
-  app.add_option("--eval-episodes", options.eval_episodes,
-                 "episodes of every architecture (the first evaluation stage)")
-      ->capture_default_str()
-      ->group("Search");
-  app.add_option("--stage-episodes", options.stage_episodes, "fresh episodes of each later stage")
-      ->capture_default_str()
-      ->group("Search");
-  app.add_option("--stage-keep", options.stage_keep,
-                 "architectures per size class promoted into each later stage")
-      ->capture_default_str()
-      ->group("Search");
-  app.add_option("--classes-per-octave", options.classes_per_octave,
-                 "size classes per doubling of the parameter count")
-      ->capture_default_str()
-      ->group("Search");
+  nasrl_examples::add_search_options(app, options);
   app.add_option("--hover-distance", options.hover_distance,
                  "export rule: mean distance to the goal over the last 5 s, at most [m]")
       ->capture_default_str()
@@ -220,10 +190,7 @@ int main(int argc, char** argv) {
                  "export rule: share of crashed episodes, at most")
       ->capture_default_str()
       ->group("Export");
-  app.add_option("--finetune-steps", options.finetune_steps,
-                 "PPO env steps on each fine-tuned candidate, from the GHN's estimate (0: none)")
-      ->capture_default_str()
-      ->group("Export");
+  nasrl_examples::add_finetune_options(app, options, "Export");
   app.add_option("--finetune-archs", options.finetune_archs,
                  "fine-tune these architectures (e.g. 8 16-8) instead, in this order")
       ->group("Export");
@@ -232,22 +199,6 @@ int main(int argc, char** argv) {
                  "at the one the search learned (search)")
       ->capture_default_str()
       ->group("Export");
-  app.add_option("--finetune-candidates", options.finetune_candidates,
-                 "at most this many candidates smaller than the GHN's rule pick (one-hidden-layer "
-                 "architectures, then the best finalist of each size class), until one meets the "
-                 "export rule")
-      ->capture_default_str()
-      ->group("Export");
-  app.add_option("--eval-envs", options.eval_envs, "environments of the evaluation")
-      ->capture_default_str()
-      ->group("Search");
-  app.add_option("--probe-archs", options.probe_archs,
-                 "architectures evaluated during training for the learning curve (0 = none)")
-      ->capture_default_str()
-      ->group("Search");
-  app.add_option("--probe-every", options.probe_every, "iterations between probe evaluations")
-      ->capture_default_str()
-      ->group("Search");
   app.add_option("--train-episode-seconds", options.train_episode_seconds,
                  "length of training episodes (evaluation episodes stay 15 s)")
       ->capture_default_str()

@@ -24,6 +24,7 @@
 #include "../common/communicator.hpp"
 #include "../common/help_format.hpp"
 #include "../common/ppo_cli.hpp"
+#include "../common/search_options.hpp"
 #include "../common/stop_on_signal.hpp"
 #include "../common/walker_common.hpp"
 #include "job.hpp"
@@ -50,28 +51,8 @@ int main(int argc, char** argv) {
       "HyperPPO on the Bullet planar walker: train every architecture of the search space at "
       "once, evaluate them, pick the smallest good ones."};
   nasrl_examples::use_help_format(app);
-  app.add_option("--config", options.config_json, "PpoConfig JSON (flags override it)")
-      ->group("Run");
-  app.add_option("--steps", options.steps, "environment steps (in all, a resumed run included)")
-      ->capture_default_str()
-      ->group("Run");
-  app.add_option("--out", options.out, "output folder")->capture_default_str()->group("Run");
-  app.add_option("--resume", options.resume, "continue from this checkpoint")->group("Run");
-  app.add_option("--eval-episodes", options.eval_episodes, "evaluation episodes per architecture")
-      ->capture_default_str()
-      ->group("Search");
-  app.add_option("--stage-episodes", options.stage_episodes, "fresh episodes of each later stage")
-      ->capture_default_str()
-      ->group("Search");
-  app.add_option("--stage-keep", options.stage_keep,
-                 "architectures per size class promoted into each later stage")
-      ->capture_default_str()
-      ->group("Search");
-  app.add_option("--classes-per-octave", options.classes_per_octave,
-                 "size classes per doubling of the parameter count")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber)
-      ->group("Search");
+  nasrl_examples::add_run_options(app, options);
+  nasrl_examples::add_search_options(app, options);
   app.add_option("--min-return-fraction", options.min_return_fraction,
                  "export rule: at least this fraction of the reference return")
       ->capture_default_str()
@@ -86,16 +67,7 @@ int main(int argc, char** argv) {
                  "export rule's reference return, e.g. PPO 64-64's (0: the best finalist's)")
       ->capture_default_str()
       ->group("Search");
-  app.add_option("--finetune-steps", options.finetune_steps,
-                 "PPO env steps on each fine-tuned candidate, from the GHN's estimate (0: none)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber)
-      ->group("Search");
-  app.add_option("--finetune-candidates", options.finetune_candidates,
-                 "at most this many fine-tuned candidates, until one meets the export rule")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber)
-      ->group("Search");
+  nasrl_examples::add_finetune_options(app, options, "Search");
   app.add_flag(
          "--table-1", options.table_one,
          "Table I for the 80 % pick (min-max): its GHN estimate, fine-tuned (--finetune-steps) "
@@ -108,25 +80,12 @@ int main(int argc, char** argv) {
                  "architectures evaluated after training, spread over the space (0 = all)")
       ->capture_default_str()
       ->group("Search");
-  app.add_option("--eval-envs", options.eval_envs, "environments of the evaluation")
-      ->capture_default_str()
-      ->group("Search");
-  app.add_option("--probe-archs", options.probe_archs,
-                 "architectures evaluated during training for the probe curve (0 = none)")
-      ->capture_default_str()
-      ->group("Search");
-  app.add_option("--probe-every", options.probe_every, "iterations between probe evaluations")
-      ->capture_default_str()
-      ->group("Search");
   nasrl_examples::add_walker_options(app, walker);
   nasrl_examples::add_ppo_config_options(app, config);
   CLI11_PARSE(app, argc, argv);
 
   try {
-    core::require(options.stage_episodes.size() == options.stage_keep.size(),
-                  "--stage-episodes has ", options.stage_episodes.size(),
-                  " values and --stage-keep ", options.stage_keep.size(),
-                  ", expected one keep count per stage");
+    nasrl_examples::validate(options);
     core::require(options.min_return_fraction > 0 && options.min_return_fraction < 1,
                   "--min-return-fraction ", options.min_return_fraction, ", expected (0, 1)");
     const fs::path out = options.out;
