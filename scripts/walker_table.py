@@ -3,8 +3,8 @@
 
 Reads <base>/<mode>_s<seed>/results.json for every run found and prints, per std mode, the
 per-seed rows and their mean ± std: the picks (max, 80 % by min-max), Table I for the 80 % pick
-(GHN estimate, fine-tuned, PPO from scratch at f and at search + f steps, all on the same
-episodes), PPO 64-64 from scratch (--baseline-hidden) and the export rule's answer.
+(GHN estimate; PPO from scratch at the search's steps, its equal-steps peer; fine-tuned; PPO
+from scratch at f and at search + f steps; all on the same episodes), PPO 64-64 from scratch (--baseline-hidden) and the export rule's answer.
   scripts/walker_table.py out/walker_table > out/walker_table/table.md
 """
 
@@ -48,6 +48,8 @@ def main(base):
         ("80 % pick (GHN)", lambda r: f"{r['min_max']['80']['arch']} ({r['min_max']['80']['params']} p): "
                                       f"{cell(r['min_max']['80'])}"),
         ("Table I: estimate", lambda r: cell(r["table_1"]["ghn_estimate"]) if "table_1" in r else "—"),
+        ("PPO scratch, search steps", lambda r: cell(r["table_1"]["ppo_scratch_search_steps"])
+         if "ppo_scratch_search_steps" in r.get("table_1", {}) else "—"),
         ("fine-tuned", lambda r: cell(r["table_1"]["ghn_finetuned"])
          if "ghn_finetuned" in r.get("table_1", {}) else "—"),
         ("PPO scratch, f steps", lambda r: cell(r["table_1"]["ppo_scratch_finetune_steps"])
@@ -62,6 +64,7 @@ def main(base):
         "80 % pick (GHN)": lambda r: r["min_max"]["80"]["mean_return"],
         "max pick (GHN)": lambda r: r["max"]["mean_return"],
         "Table I: estimate": lambda r: r["table_1"]["ghn_estimate"]["mean_return"],
+        "PPO scratch, search steps": lambda r: r["table_1"]["ppo_scratch_search_steps"]["mean_return"],
         "fine-tuned": lambda r: r["table_1"]["ghn_finetuned"]["mean_return"],
         "PPO scratch, f steps": lambda r: r["table_1"]["ppo_scratch_finetune_steps"]["mean_return"],
         "PPO scratch, search + f": lambda r: r["table_1"]["ppo_scratch_all_steps"]["mean_return"],
@@ -83,16 +86,14 @@ def main(base):
                     pass
             means.append(mean_std(values) if name in numbers else "")
         print(f"| mean ± std ({len(seeds)}) | " + " | ".join(means) + " |")
-        ratios = []
-        for r in seeds.values():
-            if "table_1" in r:
-                ratios.append(r["table_1"]["ghn_estimate"]["mean_return"] /
-                              r["table_1"]["ppo_scratch_all_steps"]["mean_return"])
-        if ratios:
-            print(f"\nGHN estimate / PPO from scratch (search + f steps), per seed: "
-                  + ", ".join(f"{x:.2f}" for x in ratios) + "\n")
-        else:
-            print()
+        for label, peer in (("search steps", "ppo_scratch_search_steps"),
+                            ("search + f steps", "ppo_scratch_all_steps")):
+            ratios = [r["table_1"]["ghn_estimate"]["mean_return"] / r["table_1"][peer]["mean_return"]
+                      for r in seeds.values() if peer in r.get("table_1", {})]
+            if ratios:
+                print(f"\nGHN estimate / PPO from scratch ({label}), per seed: "
+                      + ", ".join(f"{x:.2f}" for x in ratios))
+        print()
 
 
 if __name__ == "__main__":

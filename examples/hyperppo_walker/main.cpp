@@ -86,6 +86,8 @@ int main(int argc, char** argv) {
 
   try {
     nasrl_examples::validate(options);
+    for (int width : options.baseline_hidden)
+      core::require(width >= 1, "--baseline-hidden ", width, ", expected widths >= 1");
     core::require(options.min_return_fraction > 0 && options.min_return_fraction < 1,
                   "--min-return-fraction ", options.min_return_fraction, ", expected (0, 1)");
     const fs::path out = options.out;

@@ -219,8 +219,38 @@ int run_search(const Options& options, const rl::PpoConfig& config,
   eval::ArchitectureResult exported = confirm(judge, *decision.exported);
   add_shortfall(exported);
   print_row("exported (" + decision.source + ")", exported);
+  const auto files = deploy::export_policy_files(decision.exported->policy,
+                                                 decision.exported->obs_norm, out, "walker_policy");
+
+  nlohmann::json results{{"env_steps", trainer.env_steps()},
+                         {"train_seconds", train_seconds},
+                         {"eval_seconds", eval_seconds},
+                         {"architectures_in_space", space.size()},
+                         {"architectures_evaluated", evaluated.size()},
+                         {"eval_episodes", options.eval_episodes},
+                         {"seed", config.seed},
+                         {"std_mode", rl::to_string(config.std_mode)},
+                         {"sampler", rl::sampling_mode_name(config.sampler)},
+                         {"reference_return", reference},
+                         {"rule",
+                          {{"min_return_fraction", options.min_return_fraction},
+                           {"max_fall_rate", options.max_fall_rate}}}};
+  pipeline::add_picks(results, picks, raw_picks);
+  pipeline::add_stages(results, staged, evaluation);
+  pipeline::add_decision(results, decision);
+  results["export"] = pipeline::row_json(exported);
+  results["export"]["source"] = decision.source;
+  results["export"]["rule_met"] = eval::within(exported, rule.limits);
+  results["export"]["flash_bytes"] = files.float_header.flash_bytes;
+  results["export"]["int8_flash_bytes"] = files.int8_header.flash_bytes;
+  nasrl_examples::write_text(out / "results.json", results.dump(2) + "\n");
+  plot_results(out, !probe.empty());
+  std::printf("\nexported %s (%s, %s): %zu bytes of flash\n", (out / "policy.h").c_str(),
+              decision.arch.c_str(), decision.source.c_str(), files.float_header.flash_bytes);
+
   // The seed's Table I for the 80 % pick, and PPO from scratch on --baseline-hidden, all on the
-  // tuning episodes (those the fine-tuned candidates were judged on).
+  // tuning episodes (those the fine-tuned candidates were judged on): after the export and its
+  // results are on disk, which these PPO runs cannot then lose.
   std::optional<pipeline::TableOne> table;
   if (options.table_one) {
     pipeline::TableOneTask<Walkable> table_task;
@@ -250,40 +280,15 @@ int run_search(const Options& options, const rl::PpoConfig& config,
     add_shortfall(baseline->row);
     print_row("ppo " + widths.to_string(), baseline->row);
   }
-  const auto files = deploy::export_policy_files(decision.exported->policy,
-                                                 decision.exported->obs_norm, out, "walker_policy");
-
-  nlohmann::json results{{"env_steps", trainer.env_steps()},
-                         {"train_seconds", train_seconds},
-                         {"eval_seconds", eval_seconds},
-                         {"architectures_in_space", space.size()},
-                         {"architectures_evaluated", evaluated.size()},
-                         {"eval_episodes", options.eval_episodes},
-                         {"seed", config.seed},
-                         {"std_mode", rl::to_string(config.std_mode)},
-                         {"sampler", rl::sampling_mode_name(config.sampler)},
-                         {"reference_return", reference},
-                         {"rule",
-                          {{"min_return_fraction", options.min_return_fraction},
-                           {"max_fall_rate", options.max_fall_rate}}}};
-  pipeline::add_picks(results, picks, raw_picks);
-  pipeline::add_stages(results, staged, evaluation);
-  pipeline::add_decision(results, decision);
-  results["export"] = pipeline::row_json(exported);
-  results["export"]["source"] = decision.source;
-  results["export"]["rule_met"] = eval::within(exported, rule.limits);
-  results["export"]["flash_bytes"] = files.float_header.flash_bytes;
-  results["export"]["int8_flash_bytes"] = files.int8_header.flash_bytes;
-  if (table) pipeline::add_table_one(results, *table);
-  if (baseline) {
-    results["baseline"] = pipeline::row_json(baseline->row);
-    results["baseline"]["train_seconds"] = baseline->train_seconds;
+  if (table || baseline) {
+    if (table) pipeline::add_table_one(results, *table);
+    if (baseline) {
+      results["baseline"] = pipeline::row_json(baseline->row);
+      results["baseline"]["train_seconds"] = baseline->train_seconds;
+    }
+    nasrl_examples::write_text(out / "results.json", results.dump(2) + "\n");
   }
-  nasrl_examples::write_text(out / "results.json", results.dump(2) + "\n");
-  plot_results(out, !probe.empty());
-  std::printf("\nexported %s (%s, %s): %zu bytes of flash\nresults in %s\n",
-              (out / "policy.h").c_str(), decision.arch.c_str(), decision.source.c_str(),
-              files.float_header.flash_bytes, out.c_str());
+  std::printf("results in %s\n", out.c_str());
   return 0;
 }
 

@@ -50,3 +50,12 @@ TEST_CASE("walker_metrics reads the fall and the distance walked at the episode'
   const std::vector<WalkInfo> fell{{false, 1.0}, {true, 2.0}};
   REQUIRE(eval::walker_metrics(fell).at("fall") == 1.0);
 }
+
+TEST_CASE("the task metrics refuse an empty episode and a bad control step, naming them",
+          "[eval][metrics]") {
+  const std::vector<HoverInfo> none;
+  REQUIRE_THROWS_WITH(eval::hover_metrics(none, 0.01), Catch::Contains("no infos"));
+  const std::vector<HoverInfo> one{{1.0, false}};
+  REQUIRE_THROWS_WITH(eval::hover_metrics(one, 0.0), Catch::Contains("control_dt 0 s"));
+  REQUIRE_THROWS_WITH(eval::walker_metrics(std::vector<WalkInfo>{}), Catch::Contains("no infos"));
+}

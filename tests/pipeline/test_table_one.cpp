@@ -133,6 +133,9 @@ TEST_CASE("Table I refuses missing callbacks and bad step counts, naming them",
   task.finetune = nullptr;
   REQUIRE_THROWS_WITH(pipeline::table_one(arch_16_8, {10, 1.0, 5, false}, task),
                       Catch::Contains("finetune when finetune_steps > 0"));
+  REQUIRE_THROWS_WITH(pipeline::table_one(arch_16_8, {10, 1.0, 0, false}, calls.task(),
+                                          pipeline::Trained<Made>{Made{"finetuned", 5}, {}, 1.0}),
+                      Catch::Contains("finetune_steps = 0"));
   REQUIRE(calls.log.empty());
 }
 

@@ -9,14 +9,16 @@
 // instead of reallocating at every switch.
 //
 // A WeightMap provides (S the scalar, `weight` the layer's Param<S>):
-//   static constexpr const char* layer_name;            // in error messages
-//   std::pair<Index, Index> resize(outputs, inputs) // sizes its own state; the Param's shape
+// clang-format off
+//   static constexpr const char* layer_name;          in error messages
+//   std::pair<Index, Index> resize(outputs, inputs)    sizes its own state; the Param's shape
 //   void init_orthogonal(weight, rng, gain)
-//   void prepare(const weight&)                          // before each forward: derived weights
-//   void add_product(const weight&, out, x)              // out += W_eff x
-//   void backward(weight&, dz, x, dx)                    // accumulates dW (and its own), dx =
-//   W_effᵀ dz void visit_params(f)                                 // its own parameters (between W
-//   and b)
+//   void prepare(const weight&)                        before each forward: derived weights
+//   void add_product(const weight&, out, x)            out += W_eff x
+//   void backward(weight&, dz, x, dx)                  accumulates dW (and its own), dx = W_effᵀ dz
+//   void backward_weights(weight&, dz, x)              optional: backward without dx
+//   void visit_params(f)                               its own parameters (between W and b)
+// clang-format on
 
 #include <array>
 #include <utility>
@@ -115,8 +117,9 @@ class Dense {
     return slot().input_grad;
   }
 
-  // backward() without dL/dX (input_grad() is then stale): the same parameter gradients, for a
-  // first layer whose inputs are data. Weight maps without backward_weights compute dL/dX anyway.
+  // backward() without dL/dX (the slot's input gradient is then stale): the same parameter
+  // gradients, for a first layer whose inputs are data. Weight maps without backward_weights
+  // compute dL/dX anyway.
   template <class Derived>
   void backward_params(const Eigen::MatrixBase<Derived>& dy) {
     propagate(take_gradient(dy, "::backward_params"), false);
@@ -168,8 +171,6 @@ class Dense {
     if constexpr (!std::is_same_v<Act, Identity>) w.output.array() = Act::apply(w.output.array());
   }
 
-  // From dL/dY in the slot's pre_activation_grad: dL/d(pre-activation) there, the parameter
-  // gradients and dL/dX in its input_grad.
   // dL/dY into the slot's pre_activation_grad, checked against the last forward's shape.
   template <class Derived>
   Workspace& take_gradient(const Eigen::MatrixBase<Derived>& dy, const char* where) {
@@ -181,6 +182,8 @@ class Dense {
     return w;
   }
 
+  // From dL/dY in w.pre_activation_grad: dL/d(pre-activation) there, the parameter gradients and,
+  // with input_grad, dL/dX in w.input_grad.
   void propagate(Workspace& w, bool input_grad) {
     if constexpr (!std::is_same_v<Act, Identity>)
       w.pre_activation_grad.array() *= Act::derivative_from_output(w.output.array());

@@ -22,7 +22,8 @@ namespace nasrl::pipeline {
 template <class Candidate>
 struct TableOneTask {
   std::function<Candidate(const arch::Architecture&)> estimate;
-  // The table's episodes: every row is judged by this (fine-tuned and from-scratch rows too).
+  // The table's episodes: judges the estimate. finetune and from_scratch return their rows
+  // themselves and must judge them on the same episodes (e.g. by calling the same judge).
   std::function<eval::ArchitectureResult(const Candidate&)> judge;
   // PPO on the architecture for `steps` env steps, from the GHN's estimate or from scratch.
   std::function<Trained<Candidate>(const arch::Architecture&, long steps)> finetune;
@@ -71,6 +72,9 @@ TableOne table_one(const arch::Architecture& arch, const TableOnePlan& plan,
                 ", expected > 0");
   core::require(finetune_steps >= 0, "pipeline::table_one: finetune_steps = ", finetune_steps,
                 ", expected >= 0");
+  core::require(!tuned || finetune_steps > 0,
+                "pipeline::table_one: a fine-tuned candidate given with finetune_steps = 0, "
+                "expected the fine-tuning steps it was trained for");
   core::require(task.estimate && task.judge && task.from_scratch &&
                     (finetune_steps == 0 || tuned || task.finetune),
                 "pipeline::table_one: the task lacks a callback it needs (estimate, judge, "

@@ -34,8 +34,9 @@ namespace nasrl::rl {
 // begin_iteration makes them; refresh(pool) makes them again after each optimiser step but an
 // iteration's last; accumulate(pool, beside) runs after the policies' backward, running beside()
 // once (on the pool if the actor has parallel work).
-// critic_features(m, out) writes architecture m's critic_feature_dim features into the column
-// `out` (any Eigen column); visit_params(f) calls f on every trainable core::Param.
+// critic_features(m, out) writes architecture m's critic_feature_dim features into `out`, a
+// column block of the critic's inputs (an rvalue); visit_params(f) calls f on every trainable
+// core::Param.
 namespace detail {
 struct NothingBeside {
   void operator()() const {}
@@ -51,7 +52,7 @@ concept TrainerActor = requires(A& actor, const A& const_actor, std::size_t m, c
                                 core::ThreadPool& pool, core::CheckpointWriter& writer,
                                 const core::CheckpointReader& reader, const std::string& prefix,
                                 detail::NothingBeside beside, detail::AnyParamVisitor visitor,
-                                Eigen::VectorXf& features) {
+                                Eigen::MatrixXf& inputs) {
   { A::per_architecture_std } -> std::convertible_to<bool>;
   { A::critic_feature_dim } -> std::convertible_to<int>;
   { const_actor.groups() } -> std::convertible_to<std::size_t>;
@@ -60,7 +61,7 @@ concept TrainerActor = requires(A& actor, const A& const_actor, std::size_t m, c
   { const_actor.architecture_id(m) } -> std::convertible_to<std::size_t>;
   actor.refresh(pool);
   actor.accumulate(pool, beside);
-  const_actor.critic_features(m, features);
+  const_actor.critic_features(m, inputs.col(0));  // a column block, as make_inputs passes
   actor.visit_params(visitor);
   actor.save(writer, prefix);
   actor.load(reader, prefix);
