@@ -89,3 +89,14 @@ TEST_CASE("PPO gives bitwise the same parameters with 1, 2 and 3 threads", "[tra
   REQUIRE(one == run(2));
   REQUIRE(one == run(3));
 }
+
+TEST_CASE("a trainer steps its envs on its own pool, whatever threads the VecEnv has",
+          "[trainer]") {
+  rl::PpoConfig config = test_config(4, 16, 1);
+  config.env_threads = 2;
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 3, 1);  // a VecEnv with no workers of its own
+  envs.set_serial_below(0);  // every step that has threads to go to goes to them
+  SmallCriticTrainer trainer(config, small_actor(1), envs, core::Rng{2});
+  trainer.train(config.samples_per_iteration());
+  REQUIRE(envs.last_step_parallel());  // so it ran on the trainer's two threads
+}
