@@ -115,6 +115,10 @@ if(NASRL_BUILD_TESTS AND TARGET hyperppo_quadrotor)
   nasrl_main_job_flag_test(finetune_arch "--finetune-archs: .*\"8-x\"" --finetune-archs 8-x)
   nasrl_main_job_flag_test(airframes "--airframes -1, expected >= 0" --airframes -1)
   nasrl_main_job_flag_test(negative_envs "VecEnv: n = -3 environments, expected 1" --envs -3)
+  nasrl_main_job_flag_test(space_depths "--space-depths 0 2, expected MIN MAX with 1 <= MIN"
+                           --space-depths 0 2)
+  nasrl_main_job_flag_test(space_widths "--space-widths: SearchSpace::mlp: width 0, expected positive"
+                           --space-widths 0 8)
   nasrl_main_job_flag_test(robust_distance_without_airframes
                            "--robust-distance 0.3 with --airframes 0, expected airframes"
                            --robust-distance 0.3 --airframes 0)

@@ -14,6 +14,7 @@
 
 #include "../common/search_options.hpp"
 #include "nasrl/arch/architecture.hpp"
+#include "nasrl/arch/search_space.hpp"
 #include "nasrl/core/communicator.hpp"
 #include "nasrl/env/bullet/quadrotor.hpp"
 #include "nasrl/env/bullet/quadrotor_error_integral.hpp"
@@ -54,6 +55,15 @@ struct Options : nasrl_examples::SearchOptions {
     finetune_steps = 10'000'000;
   }
   std::string scenario = "static_goal";
+  // The search space: every MLP of space_depths[0]..space_depths[1] hidden layers whose widths
+  // are drawn from space_widths; the seed's 2800 architectures by default. A smaller space (e.g.
+  // one hidden layer only) separates what the GHN learns for a few architectures from what the
+  // whole space costs them.
+  std::vector<nasrl::Index> space_widths{4, 8, 16, 32, 64, 128, 256};
+  std::vector<int> space_depths{1, 4};
+  [[nodiscard]] nasrl::arch::SearchSpace search_space() const {
+    return nasrl::arch::SearchSpace::mlp(space_widths, space_depths.at(1), space_depths.at(0));
+  }
   std::string judge_scenario;  // empty: the training scenario
   bool evaluate_only = false;  // judge the --resume checkpoint's GHN as it is, no training
   std::vector<std::string> judge_archs;  // also judged on the finalists' episodes

@@ -100,8 +100,14 @@ void validate(const Options& o) {
                 " without --resume, expected the checkpoint whose GHN estimates it");
   if (!o.export_arch.empty())
     naming_flag("--export-arch", [&] { arch::Architecture::parse(o.export_arch); });
+  core::require(o.space_depths.size() == 2 && o.space_depths[0] >= 1 &&
+                    o.space_depths[0] <= o.space_depths[1] && o.space_depths[1] <= 4,
+                "--space-depths ", o.space_depths.front(), " ", o.space_depths.back(),
+                ", expected MIN MAX with 1 <= MIN <= MAX <= 4 (the critic's architecture "
+                "encoding holds 4 layers)");
+  naming_flag("--space-widths", [&] { static_cast<void>(o.search_space()); });
   if (!o.judge_archs.empty()) {
-    const auto space = arch::SearchSpace::mlp();
+    const auto space = o.search_space();
     for (const auto& text : o.judge_archs)
       naming_flag("--judge-archs",
                   [&] { static_cast<void>(space.index_of(arch::Architecture::parse(text))); });
@@ -136,6 +142,10 @@ int main(int argc, char** argv) {
   config.rollout_steps = 64;
   config.env_threads = 2;
   config.meta_batch = 16;
+  // One log-std per architecture (VSD): with the seed's shared one (CSD) the large architectures
+  // shrink it until the small ones no longer explore, and their estimates never learn to hover
+  // (docs/results/flagship.md, "Why the small estimates did not fly").
+  config.std_mode = rl::StdMode::vsd;
   // rl_games' KL-adaptive learning rate instead of the linear decay, under which a seed could
   // fail to learn after early KL spikes (README, "The main job").
   config.kl_adaptive = true;
@@ -155,6 +165,15 @@ int main(int argc, char** argv) {
                  "static_goal, dynamic_goal, lissajous, bezier, or mix (all four)")
       ->capture_default_str()
       ->group("Quadrotor");
+  app.add_option("--space-widths", options.space_widths,
+                 "hidden widths of the search space's architectures")
+      ->capture_default_str()
+      ->group("Search");
+  app.add_option("--space-depths", options.space_depths,
+                 "fewest and most hidden layers of the search space's architectures (MIN MAX)")
+      ->expected(2)
+      ->capture_default_str()
+      ->group("Search");
   app.add_option("--judge-scenario", options.judge_scenario,
                  "judge every policy on this scenario instead (training stays on --scenario)")
       ->group("Evaluation");

@@ -75,7 +75,7 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
   if (root) rl::save_config(config, out / "config.json");
   // Judged on --judge-scenario where given (e.g. each scenario of a run trained on the mix).
   const auto quad = quad_config(options.judged_scenario());
-  const auto space = arch::SearchSpace::mlp();
+  const auto space = options.search_space();
   if (root)
     std::cerr << "hyperppo_quadrotor: seed " << config.seed << ", " << space.size()
               << " architectures, scenario " << options.scenario << " (judged on "
@@ -231,6 +231,8 @@ nlohmann::json run_search(const Options& options, rl::PpoConfig config, const fs
       {"train_seconds", train_seconds},
       {"eval_seconds", eval_seconds},
       {"architectures", space.size()},
+      {"space_widths", options.space_widths},
+      {"space_depths", options.space_depths},
       {"seed", config.seed},
       {"std_mode", rl::to_string(config.std_mode)},
       {"ranks", comm.size()},

@@ -109,6 +109,10 @@ TEST_CASE("ArchGraph lists input, weight and bias nodes in a chain", "[ghn]") {
   CHECK(graph.feature(1) == 64);
   CHECK(graph.feature(2) == 64);
   CHECK(graph.feature(5) == 4);
+  CHECK(graph.fan_in_feature(0) == 0);  // the input node
+  CHECK(graph.fan_in_feature(1) == 18);
+  CHECK(graph.fan_in_feature(2) == 0);  // a bias has one dimension
+  CHECK(graph.fan_in_feature(5) == 8);  // the output layer sees its 8 inputs
   CHECK(graph.layer(0) == ghn::LayerShape{18, 64});
   CHECK(graph.layer(1) == ghn::LayerShape{64, 8});
   CHECK(graph.layer(2) == ghn::LayerShape{8, 4});
@@ -488,6 +492,52 @@ TEST_CASE("GHN parameters survive a checkpoint round trip", "[ghn]") {
   CHECK_THROWS_WITH(wrong_scalar.load(core::CheckpointReader(path), "tiny"),
                     Catch::Contains("scalar_bytes = 4, this GHN has 8"));
   std::filesystem::remove(path);
+}
+
+TEST_CASE("widths are encoded evenly per doubling by default, or as a share of the largest",
+          "[ghn]") {
+  using ghn::WidthEncoding;
+  CHECK(ghn::encode_width(4, 256, WidthEncoding::log2) == Approx(3.0 / 9.0));
+  CHECK(ghn::encode_width(8, 256, WidthEncoding::log2) == Approx(4.0 / 9.0));
+  CHECK(ghn::encode_width(256, 256, WidthEncoding::log2) == 1.0);
+  CHECK(ghn::encode_width(1, 256, WidthEncoding::log2) == Approx(1.0 / 9.0));
+  CHECK(ghn::encode_width(8, 256, WidthEncoding::linear) == 8.0 / 256.0);
+  CHECK(ghn::encode_width(0, 256, WidthEncoding::log2) == 0.0);  // the graph's input node
+  CHECK(ghn::GhnConfig{}.width_encoding == WidthEncoding::log2);
+}
+
+TEST_CASE("the width encoding changes the estimate and is checked on load", "[ghn]") {
+  constexpr ghn::GhnConfig tiny_linear = [] {
+    ghn::GhnConfig c = tiny;
+    c.width_encoding = ghn::WidthEncoding::linear;
+    return c;
+  }();
+  Rng a{31}, b{31};
+  ghn::GraphHyperNetwork<double, tiny> spaced(3, 2, a);
+  ghn::GraphHyperNetwork<double, tiny_linear> linear(3, 2, b);
+  const Architecture arch{2, 3};
+  CHECK(spaced.estimate(arch).weight(0).value != linear.estimate(arch).weight(0).value);
+
+  // The encoding is part of the checkpoint: a linear GHN reads a linear one, the default refuses
+  // it naming the field.
+  core::CheckpointWriter writer;
+  linear.save(writer, "ghn");
+  const core::CheckpointReader linear_checkpoint(writer.image(), "linear");
+  Rng c{32};
+  ghn::GraphHyperNetwork<double, tiny_linear> reloaded(3, 2, c);
+  reloaded.load(linear_checkpoint, "ghn");
+  CHECK(reloaded.estimate(arch).weight(0).value == linear.estimate(arch).weight(0).value);
+  CHECK_THROWS_WITH(spaced.load(linear_checkpoint, "ghn"),
+                    Catch::Contains("ghn/width_encoding = 0, this GHN has 1"));
+
+  // A checkpoint of the GHN before either record (one node feature, linear) is refused.
+  core::CheckpointWriter old_writer;
+  for (const auto& [name, value] : ghn::checkpoint_header(tiny_linear, 3, 2, sizeof(double)))
+    if (name != "width_encoding" && name != "node_features")
+      old_writer.add_int("ghn/" + name, value);
+  old_writer.add_params("ghn/params", linear);
+  CHECK_THROWS_WITH(reloaded.load(core::CheckpointReader(old_writer.image(), "old"), "ghn"),
+                    Catch::Contains("ghn/node_features = 1, this GHN has 2"));
 }
 
 TEST_CASE("each corrupted record of a GHN checkpoint is refused, the GHN unchanged", "[ghn]") {

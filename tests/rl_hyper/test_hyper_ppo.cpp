@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <nasrl/env/pendulum.hpp>
 #include <nasrl/rl/finetune.hpp>
 #include <nasrl/rl/hyper_ppo.hpp>
@@ -54,6 +55,26 @@ TEST_CASE("every minibatch slice holds only its own architecture's samples", "[h
   REQUIRE(slices == 3 * 4 * 2 * 2);  // iterations * architectures * minibatches * epochs
   const auto& sampled = trainer.actor().sampled();
   REQUIRE(std::set<std::size_t>(sampled.begin(), sampled.end()).size() == sampled.size());
+}
+
+TEST_CASE("the critic reads each sampled architecture's widths as the GHN encodes them",
+          "[hyperppo]") {
+  const auto space = arch::SearchSpace::mlp({4, 8, 16}, 2);
+  const rl::PpoConfig config = small_config();
+  env::VecEnv<env::Pendulum> envs(config.num_envs, 2, 1);
+  rl::HyperPpo<env::Pendulum, 3> trainer(config, space, envs, core::Rng{3});
+  trainer.train(128);
+  for (std::size_t m = 0; m < trainer.actor().groups(); ++m) {
+    const auto& widths = space.at(trainer.actor().architecture_id(m)).widths();
+    Vector<float, 3> features;
+    trainer.actor().critic_features(m, features);
+    INFO("architecture " << space.at(trainer.actor().architecture_id(m)).to_string());
+    for (std::size_t d = 0; d < 3; ++d) {
+      const double expected =
+          d < widths.size() ? (std::log2(static_cast<double>(widths[d])) + 1) / 5.0 : 0.0;
+      CHECK(features[static_cast<Index>(d)] == Approx(expected));
+    }
+  }
 }
 
 TEST_CASE("VSD updates only the sampled architectures' log-stds", "[hyperppo]") {

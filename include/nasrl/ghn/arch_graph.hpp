@@ -1,8 +1,10 @@
 #pragma once
 // ArchGraph: the computational graph of an MLP policy as the GHN sees it. Nodes, in topological
 // order: [input, W1, b1, W2, b2, ..., Wout, bout]; edges form the chain node i -> node i + 1, so
-// node v's only predecessor is v - 1 and its only successor v + 1. The feature of a node is the
-// output width of its tensor (0 for the input node).
+// node v's only predecessor is v - 1 and its only successor v + 1. The features of a node are
+// its tensor's shape, as GHN-2 encodes shapes: the output width (0 for the input node) and, for a
+// weight node, the input width (0 for the other nodes), so that an output layer knows how many
+// neurons feed it.
 
 #include <cstddef>
 #include <vector>
@@ -60,6 +62,9 @@ class ArchGraph {
   }
   [[nodiscard]] Index feature(std::size_t node) const {
     return node == 0 ? 0 : layers_[layer_of(node)].outputs;
+  }
+  [[nodiscard]] Index fan_in_feature(std::size_t node) const {
+    return kind(node) == NodeKind::weight ? layers_[layer_of(node)].inputs : 0;
   }
 
  private:

@@ -2,6 +2,7 @@
 // GhnConfig: the sizes of a graph hypernetwork, a structural aggregate used as a non-type template
 // parameter because every one of them shapes storage. Defaults follow the HyperPPO reference.
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -12,6 +13,21 @@
 
 namespace nasrl::ghn {
 
+// How a layer width becomes the number that the networks reading an architecture see (the GHN's
+// node features, HyperPPO's critic): linear is width / max, log2 is (log2(width) + 1) /
+// (log2(max) + 1). Linear squashes the small widths near 0 (4 and 8 of 256: 0.016 and 0.031, the
+// output layer's 4 actions the same for every architecture), so the GHN can hardly give a (4), an
+// (8) and a (16) different weights; log2 spaces every doubling equally (0.33, 0.44, 0.56).
+// docs/results/flagship.md, "Why the small estimates did not fly", measures both.
+enum class WidthEncoding : int { linear = 0, log2 = 1 };
+
+// 0 for a width of 0 (the graph's input node).
+inline double encode_width(double width, double max_width, WidthEncoding encoding) {
+  if (width <= 0) return 0.0;
+  if (encoding == WidthEncoding::linear) return width / max_width;
+  return (std::log2(width) + 1.0) / (std::log2(max_width) + 1.0);
+}
+
 struct GhnConfig {
   int hidden = 16;             // node embedding size of the gated GNN
   int rounds = 1;              // message-passing rounds (each a forward and a backward sweep)
@@ -19,9 +35,13 @@ struct GhnConfig {
   int decoder_features = 128;  //   -> max_tile * max_tile
   int max_tile = 256;          // the decoded weight tile is max_tile x max_tile
   int bias_hidden = 32;        // bias decoder: hidden -> bias_hidden -> 2 * max_tile
+  WidthEncoding width_encoding = WidthEncoding::log2;  // node features, of widths / max_tile
 
   friend constexpr bool operator==(const GhnConfig&, const GhnConfig&) = default;
 };
+
+// Features per graph node: its tensor's output and input widths (ghn::GatedGnn).
+inline constexpr std::int64_t node_features = 2;
 
 // What a checkpoint records beside a GHN's parameters, checked on load: the dimensions and sizes
 // they belong to.
@@ -35,6 +55,8 @@ inline std::vector<std::pair<std::string, std::int64_t>> checkpoint_header(
           {"decoder_features", config.decoder_features},
           {"max_tile", config.max_tile},
           {"bias_hidden", config.bias_hidden},
+          {"node_features", node_features},
+          {"width_encoding", static_cast<std::int64_t>(config.width_encoding)},
           {"scalar_bytes", static_cast<std::int64_t>(scalar_bytes)}};
 }
 
@@ -53,7 +75,13 @@ void check_checkpoint_header(const Reader& reader, const std::string& prefix, co
                              const GhnConfig& config, std::int64_t obs_dim, std::int64_t act_dim,
                              std::size_t scalar_bytes) {
   for (const auto& [name, value] : checkpoint_header(config, obs_dim, act_dim, scalar_bytes)) {
-    const std::int64_t stored = reader.read_int(prefix + "/" + name);
+    // Checkpoints written before these records existed had one node feature, encoded linearly.
+    const std::string record = prefix + "/" + name;
+    std::int64_t stored = 0;
+    if (reader.contains(record) || (name != "node_features" && name != "width_encoding"))
+      stored = reader.read_int(record);
+    else
+      stored = name == "node_features" ? 1 : 0;
     core::require(stored == value, what, ": checkpoint '", reader.source(), "' has ", prefix, "/",
                   name, " = ", stored, ", this GHN has ", value);
   }

@@ -1,6 +1,7 @@
 #pragma once
 // GatedGnn: the GHN-2 gated graph network over an ArchGraph (a chain).
-//   embedding   h_v = E * (feature_v * feature_scale) + e            (Linear 1 -> Hid)
+//   embedding   h_v = E * [encode_width(out_v), encode_width(in_v)] + e   (Linear 2 -> Hid;
+//               out_v, in_v: ArchGraph::feature and fan_in_feature, encoded against max_width)
 //   each round  forward sweep v = 1 .. N-1:   h_v = GRU(MLP(h_{v-1}), h_v)
 //               backward sweep v = N-2 .. 0:  h_v = GRU(MLP(h_{v+1}), h_v)
 //   output      LayerNorm(h_v) for every node
@@ -20,6 +21,7 @@
 #include "nasrl/core/param.hpp"
 #include "nasrl/core/rng.hpp"
 #include "nasrl/ghn/arch_graph.hpp"
+#include "nasrl/ghn/config.hpp"
 #include "nasrl/nn/gru_cell.hpp"
 #include "nasrl/nn/layer_norm.hpp"
 
@@ -47,7 +49,7 @@ class GatedGnn {
   };
 
   struct Workspace {
-    std::vector<Scalar> features;  // scaled
+    std::vector<Scalar> features;  // encoded, two per node (output width, input width)
     States states;
     std::vector<Step> steps;
     std::size_t num_steps = 0;
@@ -64,8 +66,8 @@ class GatedGnn {
 
   // PyTorch's default initialisation for every Linear and the GRUCell; LayerNorm gain 1, bias 0.
   explicit GatedGnn(core::Rng& rng) {
-    core::init_fan_in_uniform(embed_weight.value, rng, 1);
-    core::init_fan_in_uniform(embed_bias.value, rng, 1);
+    core::init_fan_in_uniform(embed_weight.value, rng, static_cast<Index>(shape_features));
+    core::init_fan_in_uniform(embed_bias.value, rng, static_cast<Index>(shape_features));
     core::init_fan_in_uniform(message_weight1.value, rng, Hid);
     core::init_fan_in_uniform(message_bias1.value, rng, Hid);
     core::init_fan_in_uniform(message_weight2.value, rng, Hid);
@@ -74,15 +76,23 @@ class GatedGnn {
   }
 
   // Node embeddings (Hid x num_nodes), kept in ws.
-  const States& forward(const ArchGraph& graph, Scalar feature_scale, Workspace& ws) const {
+  const States& forward(const ArchGraph& graph, Index max_width, WidthEncoding encoding,
+                        Workspace& ws) const {
     const std::size_t n = graph.num_nodes();
-    ws.features.resize(n);
+    ws.features.resize(shape_features * n);
     ws.states.resize(Hid, static_cast<Index>(n));
+    const auto encoded = [&](Index width) {
+      return static_cast<Scalar>(
+          encode_width(static_cast<double>(width), static_cast<double>(max_width), encoding));
+    };
     for (std::size_t v = 0; v < n; ++v) {
-      ws.features[v] = static_cast<Scalar>(graph.feature(v)) * feature_scale;
+      const Scalar out_width = ws.features[shape_features * v] = encoded(graph.feature(v));
+      const Scalar in_width = ws.features[shape_features * v + 1] =
+          encoded(graph.fan_in_feature(v));
       Scalar* state = ws.states.col(static_cast<Index>(v)).data();
       for (Index i = 0; i < Hid; ++i)
-        state[i] = embed_weight.value(i, 0) * ws.features[v] + embed_bias.value(i, 0);
+        state[i] = embed_weight.value(i, 0) * out_width + embed_weight.value(i, 1) * in_width +
+                   embed_bias.value(i, 0);
     }
     ws.num_steps = static_cast<std::size_t>(Rounds) * 2 * (n - 1);
     if (ws.steps.size() < ws.num_steps) ws.steps.resize(ws.num_steps);
@@ -111,7 +121,8 @@ class GatedGnn {
     visit_all(*this, f);
   }
 
-  core::Param<Scalar, Dynamic, 1> embed_weight{Hid, 1};
+  static constexpr auto shape_features = static_cast<std::size_t>(node_features);
+  core::Param<Scalar> embed_weight{Hid, static_cast<Index>(shape_features)};
   core::Param<Scalar, Dynamic, 1> embed_bias{Hid, 1};
   core::Param<Scalar> message_weight1{Hid, Hid};
   core::Param<Scalar, Dynamic, 1> message_bias1{Hid, 1};
@@ -187,10 +198,11 @@ class GatedGnn {
       linear_relu_backward(message_weight1, message_bias1, s.source_state, s.hidden, g.hidden_grad,
                            g.state_grad.col(static_cast<Index>(s.source)).data());
     }
-    for (std::size_t v = 0; v < ws.features.size(); ++v) {
+    for (std::size_t v = 0; v < ws.features.size() / shape_features; ++v) {
       const Scalar* grad = g.state_grad.col(static_cast<Index>(v)).data();
       for (Index i = 0; i < Hid; ++i) {
-        embed_weight.grad(i, 0) += grad[i] * ws.features[v];
+        embed_weight.grad(i, 0) += grad[i] * ws.features[shape_features * v];
+        embed_weight.grad(i, 1) += grad[i] * ws.features[shape_features * v + 1];
         embed_bias.grad(i, 0) += grad[i];
       }
     }

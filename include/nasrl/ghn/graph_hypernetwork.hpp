@@ -2,7 +2,8 @@
 // GraphHyperNetwork: estimates the weights of any MLP policy obs_dim -> widths... -> act_dim in one
 // forward pass (HyperPPO, docs/design.md §4): ArchGraph -> GatedGnn -> node embeddings -> weight
 // decoder for the W nodes, bias decoder for the b nodes -> a DynamicMlp<Scalar, Relu>. Node
-// features (output widths) enter the GNN divided by max_tile, so the default space maps to (0, 1].
+// features (output widths) enter the GNN encoded by Config.width_encoding against max_tile, so
+// the default space maps to (0, 1].
 //
 // Threading: estimate() and estimate_all() only read the GHN's parameters, so several threads may
 // estimate at once with their own EstimateCache. backward() accumulates into the parameter
@@ -330,7 +331,7 @@ class GraphHyperNetwork {
     cache.graph_.assign(arch, obs_dim_, act_dim_);
     detail::require_policy_shape(cache.graph_, policy, obs_dim_, "GraphHyperNetwork::estimate");
     const auto& nodes =
-        gnn_.forward(cache.graph_, Scalar(1) / static_cast<Scalar>(Config.max_tile), cache.gnn_);
+        gnn_.forward(cache.graph_, Config.max_tile, Config.width_encoding, cache.gnn_);
     const auto layers = static_cast<Index>(cache.graph_.num_layers());
     cache.weight_nodes_.resize(Config.hidden, layers);
     cache.bias_nodes_.resize(Config.hidden, layers);

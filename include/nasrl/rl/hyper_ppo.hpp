@@ -2,8 +2,9 @@
 // HyperPPO (seed 000, Algorithm 1): PPO whose policies are estimated by a graph hypernetwork.
 // GhnActor samples M architectures per iteration (biased by default), has the GHN estimate their
 // weights, re-estimates them before every minibatch loss, and sends the policies' weight
-// gradients back through the GHN. The critic sees the architecture as its hidden widths scaled
-// by the space's max width and zero-padded to MaxDepth.
+// gradients back through the GHN. The critic sees the architecture as its hidden widths encoded
+// as the GHN encodes them (Config.width_encoding, against the space's max width) and zero-padded
+// to MaxDepth.
 
 #include <string>
 #include <vector>
@@ -62,11 +63,12 @@ class GhnActor {
   template <class Out>
   void critic_features(std::size_t m, Out&& out) const {
     const auto& widths = space_->at(ids_[m]).widths();
-    const double scale = 1.0 / static_cast<double>(space_->max_width());
+    const auto max_width = static_cast<double>(space_->max_width());
     for (int d = 0; d < MaxDepth; ++d)
       out[d] = d < static_cast<int>(widths.size())
-                   ? static_cast<Scalar>(static_cast<double>(widths[static_cast<std::size_t>(d)]) *
-                                         scale)
+                   ? static_cast<Scalar>(
+                         ghn::encode_width(static_cast<double>(widths[static_cast<std::size_t>(d)]),
+                                           max_width, Config.width_encoding))
                    : Scalar(0);
   }
 
