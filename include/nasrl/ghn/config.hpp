@@ -15,9 +15,9 @@ namespace nasrl::ghn {
 
 // How a layer width becomes the number that the networks reading an architecture see (the GHN's
 // node features, HyperPPO's critic): linear is width / max, log2 is (log2(width) + 1) /
-// (log2(max) + 1). Linear squashes the small widths near 0 (4 and 8 of 256: 0.016 and 0.031, the
-// output layer's 4 actions the same for every architecture), so the GHN can hardly give a (4), an
-// (8) and a (16) different weights; log2 spaces every doubling equally (0.33, 0.44, 0.56).
+// (log2(max) + 1). Linear squashes the small widths near 0 (4 and 8 of 256: 0.016 and 0.031), so
+// the GHN can hardly give a (4), an (8) and a (16) different weights; log2 spaces every doubling
+// equally (0.33, 0.44, 0.56).
 // docs/results/flagship.md, "Why the small estimates did not fly", measures both.
 enum class WidthEncoding : int { linear = 0, log2 = 1 };
 
@@ -35,7 +35,7 @@ struct GhnConfig {
   int decoder_features = 128;  //   -> max_tile * max_tile
   int max_tile = 256;          // the decoded weight tile is max_tile x max_tile
   int bias_hidden = 32;        // bias decoder: hidden -> bias_hidden -> 2 * max_tile
-  WidthEncoding width_encoding = WidthEncoding::log2;  // node features, of widths / max_tile
+  WidthEncoding width_encoding = WidthEncoding::log2;  // how node features encode widths
 
   friend constexpr bool operator==(const GhnConfig&, const GhnConfig&) = default;
 };
