@@ -95,15 +95,19 @@ def curve(per_seed, budgets):
 
 def main(folders, curve_only=False):
     per_seed = []
+    modes = set()
     for folder in folders:
         results = json.loads((Path(folder) / "results.json").read_text()) \
             if (Path(folder) / "results.json").exists() else {}
         per_seed.append((results.get("seed", Path(folder).name), judgements(folder)))
+        modes.add(results.get("std_mode", "csd").upper())
     budgets = sorted({b for _, judged in per_seed for b in judged})
     if curve_only:
         print(curve(per_seed, budgets))
         return
-    print("# The flagship: HyperPPO-CSD on the scenario mix, the GHN's estimates without fine-tuning\n")
+    mode = "/".join(sorted(modes)) or "CSD"
+    print(f"# The flagship: HyperPPO-{mode} on the scenario mix, the GHN's estimates without "
+          "fine-tuning\n")
     for budget in budgets:
         print(table(per_seed, budget))
 
